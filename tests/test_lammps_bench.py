@@ -25,7 +25,7 @@ def test_bench_prints_speeds_and_ratios(capsys: pytest.CaptureFixture[str]) -> N
     if "lammps" in by_engine:
         ours, peer = by_engine["kinwave-verlet"], by_engine["lammps"]
         assert ours["speedup_vs_lammps"] == pytest.approx(ours["particle_steps_per_s"] / peer["particle_steps_per_s"])
-    assert by_engine["kinwave-force-kernel-threaded-full-list"]["steps"] == 100  # at least 100 evaluations
+    assert by_engine["kinwave-force-kernel-threaded-half-list"]["steps"] == 100  # at least 100 evaluations
     assert by_engine["kinwave-force-kernel-serial-half-list"]["speedup_vs_serial"] == 1.0
 
 

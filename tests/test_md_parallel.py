@@ -1,4 +1,5 @@
-"""The threaded force kernel (kinwave.md.parallel) gives the serial kernel's forces."""
+"""The half-list force kernels: the chunked one (kinwave.md.parallel's, on threads) gives the serial
+kernel's bits, and both agree with the independent full-list kernel."""
 
 from __future__ import annotations
 
@@ -7,42 +8,66 @@ import numpy as np
 import pytest
 
 from kinwave.md import Grains, Tube, initial_state
-from kinwave.md.forces import accelerations, force_params
-from kinwave.md.neighbours import build, capacity
-from kinwave.md.parallel import accelerations_threaded
+from kinwave.md.forces import (accelerations_csr, accelerations_half_chunked, accelerations_half_csr,
+                               force_params, half_work_arrays)
+from kinwave.md.neighbours import build_csr, capacity
+from kinwave.md.parallel import accelerations_half_threaded
 
 
-def _compressed_tube(seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _compressed_tube(seed: int, half: bool) -> tuple[np.ndarray, ...]:
     """A dense paper-like tube squeezed by 2 % along y, so most discs touch several others, moving."""
     tube, grains = Tube(length=30.0), Grains()
     state = initial_state(tube, grains, 25.0, velocity_scale=20.0, rng=np.random.default_rng(seed))
     x = state.positions.copy()
     x[:, 1] *= 0.98
     squeezed = Tube(length=tube.length * 0.98)
-    skin = 0.04
-    nbr = np.zeros((len(x), capacity(grains.radius, skin, 0.05) + 1), dtype=np.int64)
-    nn = np.zeros(len(x), dtype=np.int64)
-    build(x, squeezed.width, squeezed.length, 2 * grains.radius + skin, nbr, nn, np.zeros_like(x))
+    skin, n = 0.04, len(x)
+    cap = capacity(grains.radius, skin, 0.05) + 1
+    off, idx = np.zeros(n + 1, dtype=np.int64), np.empty(n * cap, dtype=np.int64)
+    build_csr(x, squeezed.width, squeezed.length, 2 * grains.radius + skin, cap, off, idx,
+              np.zeros_like(x), half)
     p = force_params(squeezed.width, squeezed.length, squeezed.gravity, grains.radius, grains.mass,
                      grains.k_n, grains.gamma_n, grains.gamma_s)
-    return x, state.velocities, nbr, nn, p
+    return x, state.velocities, off, idx, p
 
 
 @pytest.mark.parametrize("seed", [0, 1])
-def test_threaded_forces_equal_serial_forces(seed: int) -> None:
-    x, v, nbr, nn, p = _compressed_tube(seed)
+def test_chunked_kernel_gives_the_same_bits_on_any_number_of_chunks_and_threads(seed: int) -> None:
+    x, v, off, idx, p = _compressed_tube(seed, half=True)
     n = len(x)
-    out = {}
-    for name, kernel, threads in (("serial", accelerations, 1), ("threaded", accelerations_threaded, 2)):
-        acc, worst, partner = np.zeros((n, 2)), np.zeros(n), np.zeros(n, dtype=np.int64)
-        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
-        kernel(x, v, nbr, nn, p, acc, worst, partner)
-        out[name] = (acc, worst, partner)
-    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
-    assert (out["serial"][1] > 0).mean() > 0.5  # the test exercises contacts, not free flight
-    # Same sums in the same order; only the compiler's choice of fused multiply-adds may differ
-    # between the two builds: agreement to a few ulp of the largest acceleration.
-    scale = np.abs(out["serial"][0]).max()
-    np.testing.assert_allclose(out["threaded"][0], out["serial"][0], rtol=0, atol=1e-13 * scale)
-    np.testing.assert_array_equal(out["threaded"][1], out["serial"][1])
-    np.testing.assert_array_equal(out["threaded"][2], out["serial"][2])
+    serial = np.zeros((n, 2))
+    most = accelerations_half_csr(x, v, off, idx, *half_work_arrays(off, n, 1, off[-1]), p, serial)
+    assert most > 0
+    first = None
+    for chunks in (2, 3, 7):
+        for kernel, threads in ((accelerations_half_chunked, 1), (accelerations_half_threaded, 1),
+                                (accelerations_half_threaded, 2)):
+            acc = np.zeros((n, 2))
+            work_i, work_f = half_work_arrays(off, n, chunks, off[-1])
+            numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+            try:
+                assert kernel(x, v, off, idx, work_i, work_f, p, acc) == most
+            finally:
+                numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+            assert not work_f[0].any()  # the sums are left at zero for the next call
+            if kernel is accelerations_half_threaded:
+                first = acc if first is None else first
+                np.testing.assert_array_equal(acc, first)  # one build: the same bits
+            # The serial kernel's operations in its order; builds may fuse multiply-adds
+            # differently (FASTMATH "contract"), so across builds: a few ulp of the largest force.
+            np.testing.assert_allclose(acc, serial, rtol=0, atol=1e-13 * np.abs(serial).max())
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_half_list_kernel_agrees_with_the_full_list_kernel(seed: int) -> None:
+    x, v, off, idx, p = _compressed_tube(seed, half=True)
+    n = len(x)
+    half = np.zeros((n, 2))
+    most = accelerations_half_csr(x, v, off, idx, *half_work_arrays(off, n, 1, off[-1]), p, half)
+    full, worst, partner = np.zeros((n, 2)), np.zeros(n), np.zeros(n, dtype=np.int64)
+    accelerations_csr(x, v, *_compressed_tube(seed, half=False)[2:4], p, full, worst, partner)
+    assert (worst > 0).mean() > 0.5  # the test exercises contacts, not free flight
+    assert most == worst.max()
+    # Each pair computed once (half) or twice (full), summed in different orders: agreement to a
+    # few ulp of the largest acceleration.
+    np.testing.assert_allclose(half, full, rtol=0, atol=1e-13 * np.abs(full).max())

@@ -191,7 +191,8 @@ def main(argv: list[str]) -> int:
 def kernel_threads(state: State, tube: Tube, grains: Grains, *, threads: list[int], repeats: int,
                    particle_evals: float) -> list[dict]:
     """Time the force kernel alone on ``state``: the engine's serial kernels (half list, the one its
-    integrators use; full list) and the threaded full-list kernel (kinwave.md.parallel).
+    integrators use; full list) and the threaded engine's half-list kernel on each thread count
+    (kinwave.md.parallel).
 
     ``steps`` here counts force evaluations of all N discs (no integration, no list rebuild), and
     ``particle_steps_per_s`` is N x evaluations / s; ``speedup_vs_serial`` is against the serial
@@ -199,13 +200,14 @@ def kernel_threads(state: State, tube: Tube, grains: Grains, *, threads: list[in
     """
     import numba
 
-    from kinwave.md.forces import accelerations_csr, accelerations_half_csr, force_params
+    from kinwave.md.engine import SKIN_RADII
+    from kinwave.md.forces import accelerations_csr, accelerations_half_csr, force_params, half_work_arrays
     from kinwave.md.neighbours import build_csr, capacity
-    from kinwave.md.parallel import accelerations_threaded_csr
+    from kinwave.md.parallel import accelerations_half_threaded
 
     x, v = state.positions, state.velocities
     n = len(x)
-    skin = 0.4 * grains.radius
+    skin = SKIN_RADII * grains.radius
     lists = {}
     for half in (False, True):
         cap = capacity(grains.radius, skin, 0.5 * grains.radius) + 1
@@ -215,19 +217,24 @@ def kernel_threads(state: State, tube: Tube, grains: Grains, *, threads: list[in
     p = force_params(tube.width, tube.length, tube.gravity, grains.radius, grains.mass,
                      grains.k_n, grains.gamma_n, grains.gamma_s)
     acc, worst, partner = np.zeros((n, 2)), np.zeros(n), np.zeros(n, dtype=np.int64)
+    off, idx = lists[True]
     calls = default_steps(n, particle_evals)
-    variants = [("serial-half-list", accelerations_half_csr, True, 1), ("serial-full-list", accelerations_csr, False, 1)]
-    variants += [("threaded-full-list", accelerations_threaded_csr, False, t) for t in threads]
-    for _, kernel, half, t in variants:  # compile (threaded variant: once per process) untimed
+    work = {t: half_work_arrays(off, n, t, off[-1]) for t in [1, *threads]}
+    variants: list[tuple[str, Callable[[], object], int]] = [
+        ("serial-half-list", lambda: accelerations_half_csr(x, v, off, idx, *work[1], p, acc), 1),
+        ("serial-full-list", lambda: accelerations_csr(x, v, *lists[False], p, acc, worst, partner), 1)]
+    variants += [("threaded-half-list", lambda t=t: accelerations_half_threaded(x, v, off, idx, *work[t], p, acc), t)
+                 for t in threads]
+    for _, kernel, t in variants:  # compile (threaded variant: once per process) untimed
         numba.set_num_threads(t)
-        kernel(x, v, *lists[half], p, acc, worst, partner)
-    seconds: dict[tuple[str, int], list[float]] = {(name, t): [] for name, _, _, t in variants}
+        kernel()
+    seconds: dict[tuple[str, int], list[float]] = {(name, t): [] for name, _, t in variants}
     for _ in range(repeats):
-        for name, kernel, half, t in variants:
+        for name, kernel, t in variants:
             numba.set_num_threads(t)
             t0 = time.perf_counter()
             for _ in range(calls):
-                kernel(x, v, *lists[half], p, acc, worst, partner)
+                kernel()
             seconds[(name, t)].append(time.perf_counter() - t0)
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     serial = statistics.median(seconds[("serial-half-list", 1)])

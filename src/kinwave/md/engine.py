@@ -15,10 +15,13 @@ import numba
 import numpy as np
 
 from kinwave.md import integrators as _int
-from kinwave.md.forces import accelerations_half_csr, force_params
-from kinwave.md.neighbours import build_csr, capacity, transpose
+from kinwave.md.forces import accelerations_half_csr, force_params, half_work_arrays
+from kinwave.md.neighbours import build_csr, capacity, owners
 from kinwave.md.params import Grains, Tube, validate, validate_dt
 from kinwave.md.state import State, Trajectory
+
+
+SKIN_RADII = 0.8  # neighbour-list skin in radii (docs/md.md: 0.5-1.2 a all within the noise)
 
 
 class BlowUpError(RuntimeError):
@@ -34,12 +37,12 @@ class _Workspace:
     cutoff: float
     half_skin: float
     max_overlap: float
-    threaded: bool  # kinwave.md.parallel's loops (they also need tr and fp)
+    threaded: bool  # kinwave.md.parallel's loops (their kernel cuts the list in chunks)
     cap: int        # most neighbours a disc may have (kinwave.md.neighbours.capacity)
     off: np.ndarray  # compressed neighbour list: disc i's neighbours are idx[off[i]:off[i + 1]]
     idx: np.ndarray
-    tr: tuple[np.ndarray, np.ndarray, np.ndarray]  # threaded: the transposed list (toff, tpair, towner)
-    fp: np.ndarray   # threaded: the force and overlap of each pair (pairs, 3)
+    work_i: tuple  # the force kernel's (owner, touch_i, touch_j, chunk_end), kinwave.md.forces
+    work_f: tuple  # and its (sums, pair_force): half_work_arrays
     xref: np.ndarray
     worst: np.ndarray
     partner: np.ndarray
@@ -50,18 +53,19 @@ class _Workspace:
 
 
 def _workspace(state: State, tube: Tube, grains: Grains, skin: float, max_overlap: float,
-               threaded: bool = False) -> _Workspace:
+               threads: int = 1) -> _Workspace:
     n = state.n_particles
     a = grains.radius
     cap = capacity(a, skin, max_overlap * a) + 1
+    off = np.zeros(n + 1, dtype=np.int64)
+    work_i, work_f = half_work_arrays(off, n, threads, n * cap)
     ws = _Workspace(
         p=force_params(tube.width, tube.length, tube.gravity, a, grains.mass,
                        grains.k_n, grains.gamma_n, grains.gamma_s),
         cutoff=2.0 * a + skin, half_skin=0.5 * skin, max_overlap=max_overlap * a,
-        threaded=threaded, cap=cap, off=np.zeros(n + 1, dtype=np.int64),
+        threaded=threads > 1, cap=cap, off=off,
         idx=np.empty(n * cap, dtype=np.int64),  # untouched pages of np.empty cost no memory
-        tr=tuple(np.empty(m, dtype=np.int64) for m in ((n + 1, n * cap, n * cap) if threaded else (1, 1, 1))),
-        fp=np.empty((n * cap if threaded else 1, 3)),
+        work_i=work_i, work_f=work_f,
         xref=np.zeros((n, 2)),
         worst=np.zeros(n), partner=np.zeros(n, dtype=np.int64),
         vpred=np.zeros((n, 2)), acc=np.zeros((n, 2)),
@@ -72,8 +76,7 @@ def _workspace(state: State, tube: Tube, grains: Grains, skin: float, max_overla
     if most >= cap:
         raise BlowUpError(f"a disc has {most} neighbours within {ws.cutoff:g} cm, more than "
                           f"non-overlapping discs allow ({cap}): the state is overlapped")
-    if threaded:
-        transpose(ws.off, ws.idx, *ws.tr)
+    owners(ws.off, ws.work_i[0])
     return ws
 
 
@@ -87,7 +90,7 @@ def _start_history(state: State, integrator: str, dt: float, ws: _Workspace) -> 
     """
     def acc(x: np.ndarray, v: np.ndarray) -> np.ndarray:
         out = np.zeros_like(x)
-        accelerations_half_csr(x, v, ws.off, ws.idx, ws.p, out, ws.worst, ws.partner)
+        accelerations_half_csr(x, v, ws.off, ws.idx, ws.work_i, ws.work_f, ws.p, out)
         return out
 
     x0, v0 = state.positions, state.velocities
@@ -156,7 +159,7 @@ def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
     if not (isinstance(threads, (int, np.integer)) and 1 <= threads <= numba.config.NUMBA_NUM_THREADS):
         raise ValueError(f"threads must be an integer in [1, {numba.config.NUMBA_NUM_THREADS}] "
                          f"(numba's thread pool), got {threads!r}")
-    skin = 0.8 * grains.radius if skin is None else skin
+    skin = SKIN_RADII * grains.radius if skin is None else skin
     if not (0 < skin <= 2 * grains.radius):
         raise ValueError(f"skin must be in (0, 2a] = (0, {2 * grains.radius:g}], got {skin!r}")
     if (np.ndim(state.positions) != 2 or np.shape(state.positions)[1] != 2
@@ -166,7 +169,7 @@ def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
     st = state.copy()
     st.positions = np.ascontiguousarray(st.positions, dtype=np.float64)
     st.velocities = np.ascontiguousarray(st.velocities, dtype=np.float64)
-    ws = _workspace(st, tube, grains, skin, max_overlap, threaded=threads > 1)
+    ws = _workspace(st, tube, grains, skin, max_overlap, threads=threads)
     if st.history_of != (integrator, float(dt)) or st.history.shape[1:] != st.positions.shape:
         st.history = _start_history(st, integrator, dt, ws)
         st.history_of = (integrator, float(dt))
@@ -221,7 +224,7 @@ def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
 
 def _advance(st: State, integrator: str, n_steps: int, dt: float, ws: _Workspace) -> int:
     args = (n_steps, dt, ws.p, ws.cutoff, ws.half_skin, ws.max_overlap, ws.cap, ws.off, ws.idx,
-            ws.tr, ws.fp, ws.xref, ws.worst, ws.partner, ws.err, ws.errval)
+            ws.work_i, ws.work_f, ws.xref, ws.worst, ws.partner, ws.err, ws.errval)
     loops = _int
     if ws.threaded:
         from kinwave.md import parallel as loops  # compiles the threaded loops on first use

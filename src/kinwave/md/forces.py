@@ -14,8 +14,9 @@ The parameter vector ``p`` of every kernel holds, at the indices below, W, L, g,
 gamma_s. Two kernels, on compressed (CSR) neighbour lists (kinwave.md.neighbours):
 :func:`accelerations_csr` takes a full list, disc i summing its own force over its neighbours in
 increasing j (a parallel loop over i is free of races, and threads give the serial numbers; see
-kinwave.md.parallel); :func:`accelerations_half_csr`, the serial engine's, takes a half list and
-computes each pair once. :func:`accelerations` and :func:`accelerations_half` take the padded
+kinwave.md.parallel; it also records each disc's largest overlap); :func:`accelerations_half_csr`,
+the serial engine's, takes a half list, computes each pair once and returns only the largest overlap
+of all (:func:`overlaps_half_csr` finds the discs for the blow-up guard's report). :func:`accelerations` and :func:`accelerations_half` take the padded
 layout ``nbr[i, :nn[i]]`` (tests, diagnostics). In both the sums do not depend on when the list was
 built (non-contacts are skipped and the order is fixed by the indices), so a resumed run
 repeats an uninterrupted one bit for bit.
@@ -28,7 +29,7 @@ import math
 import numba
 import numpy as np
 
-from kinwave.md.neighbours import padded_to_csr
+from kinwave.md.neighbours import min_image, owners, padded_to_csr
 
 P_W, P_L, P_G, P_A, P_M, P_KN, P_GN, P_GS = 0, 1, 2, 3, 4, 5, 6, 7
 
@@ -67,10 +68,7 @@ def contact(dx: float, dy: float, dvx: float, dvy: float, length: float, d: floa
             gamma_n: float, gamma_s: float, m_e: float) -> tuple[float, float, float]:
     """The force of Eqs. (1a)-(1b) between two discs at separation (dx, dy) (periodic in y) and
     relative velocity (dvx, dvy), and their overlap; (0, 0, overlap <= 0) if they do not touch."""
-    if dy > 0.5 * length:
-        dy -= length
-    elif dy < -0.5 * length:
-        dy += length
+    dy = min_image(dy, length)
     r2 = dx * dx + dy * dy
     if r2 >= d * d:
         return 0.0, 0.0, 0.0
@@ -153,132 +151,173 @@ def accelerations_csr(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: np.nda
 
 
 @numba.njit(cache=True, fastmath=FASTMATH)
+def compact_touching(x: np.ndarray, owner: np.ndarray, idx: np.ndarray, lo: int, hi: int,
+                     length: float, d2: float, touch_i: np.ndarray, touch_j: np.ndarray) -> int:
+    """Pass (1) of the half-list kernels: the pairs k = ``lo`` .. ``hi - 1`` of the list whose centres
+    are closer than sqrt(``d2``), in order, into ``touch_i``/``touch_j`` from index ``lo`` on (a
+    branch-free compaction: every pair is written, the count advances only for a contact). Returns
+    the index after the last contact."""
+    t = lo
+    for k in range(lo, hi):
+        i = owner[k]
+        j = idx[k]
+        dx = x[i, 0] - x[j, 0]
+        dy = min_image(x[i, 1] - x[j, 1], length)
+        touch_i[t] = i
+        touch_j[t] = j
+        t += dx * dx + dy * dy < d2
+    return t
+
+
+@numba.njit(cache=True, fastmath=FASTMATH)
+def finish_discs(lo: int, hi: int, x: np.ndarray, v: np.ndarray, sums: np.ndarray, p: np.ndarray,
+                 acc: np.ndarray) -> float:
+    """The last pass of the half-list kernels for discs ``lo`` .. ``hi - 1``: the walls, the pair
+    sums and gravity into ``acc``, ``sums`` set back to zero; returns the largest wall overlap."""
+    W, g, a, m = p[P_W], p[P_G], p[P_A], p[P_M]
+    kn, gn, gs = p[P_KN], p[P_GN], p[P_GS]
+    most = 0.0
+    for i in range(lo, hi):
+        px, py, dw, _ = wall_forces(x[i, 0], v[i, 0], v[i, 1], a, W, kn, gn, gs, m)
+        most = max(most, dw)
+        acc[i, 0] = (sums[i, 2] + (sums[i, 0] + px)) / m
+        acc[i, 1] = (sums[i, 3] + (sums[i, 1] + py)) / m - g
+        for c in range(4):
+            sums[i, c] = 0.0
+    return most
+
+
+@numba.njit(cache=True, fastmath=FASTMATH)
+def contact_forces(lo: int, hi: int, x: np.ndarray, v: np.ndarray, touch_i: np.ndarray,
+                   touch_j: np.ndarray, p: np.ndarray, pair_force: np.ndarray) -> None:
+    """Pass (2) of the chunked kernel for contacts ``lo`` .. ``hi - 1``: Eqs. (1a)-(1b) on
+    ``touch_i[t]`` from ``touch_j[t]`` and their overlap into ``pair_force[t]``."""
+    L, d, me = p[P_L], 2.0 * p[P_A], 0.5 * p[P_M]
+    kn, gn, gs = p[P_KN], p[P_GN], p[P_GS]
+    for t in range(lo, hi):
+        i = touch_i[t]
+        j = touch_j[t]
+        px, py, delta = contact(x[i, 0] - x[j, 0], x[i, 1] - x[j, 1], v[i, 0] - v[j, 0],
+                                v[i, 1] - v[j, 1], L, d, kn, gn, gs, me)
+        pair_force[t, 0] = px
+        pair_force[t, 1] = py
+        pair_force[t, 2] = delta
+
+
+@numba.njit(cache=True, fastmath=FASTMATH)
 def accelerations_half_csr(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: np.ndarray,
-                           p: np.ndarray, acc: np.ndarray, worst: np.ndarray,
-                           partner: np.ndarray) -> None:
-    """As :func:`accelerations_csr`, from a half neighbour list (j > i only, ``half=True``):
-    each pair once, the force on j as minus that on i (Newton's third law). Serial only.
+                           work_i: tuple, work_f: tuple, p: np.ndarray, acc: np.ndarray) -> float:
+    """The serial engine's kernel: accelerations (N, 2) from Eqs. (1a)-(1b), walls and gravity into
+    ``acc``, from a half neighbour list (j > i only, ``half=True``): each pair once, the force on j
+    as minus that on i (Newton's third law). Returns the largest overlap of any pair or wall (0 if
+    none), for the blow-up guard; :func:`overlaps_half_csr` names the discs when it is too large.
+
+    Work arrays: ``work_i`` = (owner, touch_i, touch_j, chunk_end), ``owner[k]`` the first disc of
+    pair k (:func:`kinwave.md.neighbours.owners`), touch_i/touch_j as long as the list;
+    ``work_f`` = (sums (N, 4), zero on entry and on exit; pair_force, unused here).
+
+    Three passes, none with a branch on the data but the walls': (1) the pairs of the list in order,
+    those in contact compacted into touch_i/touch_j (:func:`compact_touching`); (2) their forces,
+    summed into ``sums[i, :2]`` for the first disc and, with minus sign, into ``sums[j, 2:]``;
+    (3) per disc, the walls, the two sums and gravity (:func:`finish_disc`). A loop over discs and
+    their neighbours with "skip if not touching" is a coin toss per pair in a dense flow:
+    mispredicted, it made that loop up to 1.5x slower on large or freshly started tubes (docs/md.md).
 
     The sums stay independent of when the list was built: disc i gets the forces of the pairs
-    (h, i), h < i, in increasing h (during the passes of those h), then of its own pairs (i, j) in
-    increasing j and the walls; non-contacts add nothing. It computes each pair once instead of
-    twice (~1.4x faster on the paper scene than the full list); the results agree to round-off
-    (the summation order differs), not bit for bit.
+    (h, i), h < i, in increasing h, then of its own pairs (i, j) in increasing j plus the walls;
+    non-contacts add nothing. It computes each pair once instead of twice (~1.4x faster on the paper
+    scene than the full list); the results agree with the full list to round-off (the summation
+    order differs), not bit for bit. :func:`accelerations_half_chunked` gives the same bits.
     """
-    W, L, g, a, m = p[P_W], p[P_L], p[P_G], p[P_A], p[P_M]
-    kn, gn, gs = p[P_KN], p[P_GN], p[P_GS]
-    d = 2.0 * a
-    me = 0.5 * m
+    owner, touch_i, touch_j, _ = work_i
+    sums = work_f[0]
     n = x.shape[0]
+    d = 2.0 * p[P_A]
+    end = compact_touching(x, owner, idx, 0, off[n], p[P_L], d * d, touch_i, touch_j)
+    L, me = p[P_L], 0.5 * p[P_M]
+    kn, gn, gs = p[P_KN], p[P_GN], p[P_GS]
+    most = 0.0
+    for t in range(end):
+        i = touch_i[t]
+        j = touch_j[t]
+        px, py, delta = contact(x[i, 0] - x[j, 0], x[i, 1] - x[j, 1], v[i, 0] - v[j, 0],
+                                v[i, 1] - v[j, 1], L, d, kn, gn, gs, me)
+        sums[i, 0] += px
+        sums[i, 1] += py
+        sums[j, 2] -= px
+        sums[j, 3] -= py
+        most = max(most, delta)
+    return max(most, finish_discs(0, n, x, v, sums, p, acc))
+
+
+@numba.njit(cache=True, fastmath=FASTMATH)
+def accelerations_half_chunked(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: np.ndarray,
+                               work_i: tuple, work_f: tuple, p: np.ndarray, acc: np.ndarray) -> float:
+    """:func:`accelerations_half_csr` in chunks that threads can share (kinwave.md.parallel
+    compiles it with ``parallel=True``), giving the same bits on any number of threads.
+
+    The list is cut into ``len(chunk_end)`` equal ranges of pairs. (1) Each range compacts its
+    contacts in place (``chunk_end[c]`` = where its contacts end) and (2) computes their forces into
+    ``pair_force`` (pairs, 3) = (F_x, F_y, overlap), one slot each: parallel, no race. (3) One thread
+    adds them up in list order, exactly the serial kernel's sums; (4) per disc, walls and gravity,
+    parallel. Pass (3) stays serial: it costs ~1/4 of the serial kernel.
+    """
+    owner, touch_i, touch_j, chunk_end = work_i
+    sums, pair_force = work_f
+    n = x.shape[0]
+    pairs = off[n]
+    chunks = chunk_end.shape[0]
+    d = 2.0 * p[P_A]
+    for c in numba.prange(chunks):
+        lo = c * pairs // chunks
+        chunk_end[c] = compact_touching(x, owner, idx, lo, (c + 1) * pairs // chunks, p[P_L], d * d,
+                                        touch_i, touch_j)
+    for c in numba.prange(chunks):
+        contact_forces(c * pairs // chunks, chunk_end[c], x, v, touch_i, touch_j, p, pair_force)
+    most = 0.0
+    for c in range(chunks):
+        for t in range(c * pairs // chunks, chunk_end[c]):
+            i = touch_i[t]
+            j = touch_j[t]
+            px = pair_force[t, 0]
+            py = pair_force[t, 1]
+            sums[i, 0] += px
+            sums[i, 1] += py
+            sums[j, 2] -= px
+            sums[j, 3] -= py
+            most = max(most, pair_force[t, 2])
+    for c in numba.prange(chunks):
+        most = max(most, finish_discs(c * n // chunks, (c + 1) * n // chunks, x, v, sums, p, acc))
+    return most
+
+
+@numba.njit(cache=True, fastmath=FASTMATH)
+def overlaps_half_csr(x: np.ndarray, off: np.ndarray, idx: np.ndarray, p: np.ndarray,
+                      worst: np.ndarray, partner: np.ndarray) -> None:
+    """For the blow-up guard's report: ``worst[i]``, the largest overlap of disc i (0 if none),
+    and ``partner[i]``, the disc it has it with (-1: left wall, -2: right wall), from a half list,
+    with the overlaps computed exactly as :func:`accelerations_half_csr` computes them (ties go to
+    the first found: pairs (h, i) in increasing h, then (i, j) in increasing j, then the walls)."""
+    W, L, a = p[P_W], p[P_L], p[P_A]
+    d = 2.0 * a
+    n = x.shape[0]
+    worst[:n] = 0.0
+    partner[:n] = 0
     for i in range(n):
-        acc[i, 0] = 0.0
-        acc[i, 1] = 0.0
-        worst[i] = 0.0
-        partner[i] = 0
-    for i in range(n):
-        xi, yi = x[i, 0], x[i, 1]
-        vxi, vyi = v[i, 0], v[i, 1]
-        fx = 0.0
-        fy = 0.0
-        wmax = worst[i]
-        wj = partner[i]
         for k in range(off[i], off[i + 1]):
             j = idx[k]
-            px, py, delta = contact(xi - x[j, 0], yi - x[j, 1], vxi - v[j, 0], vyi - v[j, 1], L, d,
-                                    kn, gn, gs, me)
-            if delta <= 0.0:
-                continue
-            fx += px
-            fy += py
-            acc[j, 0] -= px
-            acc[j, 1] -= py
-            if delta > wmax:
-                wmax = delta
-                wj = j
+            _, _, delta = contact(x[i, 0] - x[j, 0], x[i, 1] - x[j, 1], 0.0, 0.0, L, d,
+                                  0.0, 0.0, 0.0, 0.0)
+            if delta > worst[i]:
+                worst[i] = delta
+                partner[i] = j
             if delta > worst[j]:
                 worst[j] = delta
                 partner[j] = i
-        px, py, dw, which = wall_forces(xi, vxi, vyi, a, W, kn, gn, gs, m)
-        fx += px
-        fy += py
-        if dw > wmax:
-            wmax = dw
-            wj = which
-        acc[i, 0] = (acc[i, 0] + fx) / m
-        acc[i, 1] = (acc[i, 1] + fy) / m - g
-        worst[i] = wmax
-        partner[i] = wj
-
-
-@numba.njit(cache=True, fastmath=FASTMATH)
-def pair_forces(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: np.ndarray, p: np.ndarray,
-                fp: np.ndarray) -> None:
-    """The threaded engine's first pass: for each pair k = (i, idx[k]) of a half list, the force of
-    Eqs. (1a)-(1b) on i and the overlap, ``fp[k] = (F_x, F_y, delta)`` (delta <= 0: no contact).
-    Each pair once, written to its own slot: a parallel loop over i has no race."""
-    L, a, m = p[P_L], p[P_A], p[P_M]
-    kn, gn, gs = p[P_KN], p[P_GN], p[P_GS]
-    d = 2.0 * a
-    me = 0.5 * m
-    for i in numba.prange(x.shape[0]):
-        xi, yi = x[i, 0], x[i, 1]
-        vxi, vyi = v[i, 0], v[i, 1]
-        for k in range(off[i], off[i + 1]):
-            j = idx[k]
-            px, py, delta = contact(xi - x[j, 0], yi - x[j, 1], vxi - v[j, 0], vyi - v[j, 1], L, d,
-                                    kn, gn, gs, me)
-            fp[k, 0] = px
-            fp[k, 1] = py
-            fp[k, 2] = delta
-
-
-@numba.njit(cache=True, fastmath=FASTMATH)
-def gather_forces(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: np.ndarray,
-                  toff: np.ndarray, tpair: np.ndarray, towner: np.ndarray, fp: np.ndarray,
-                  p: np.ndarray, acc: np.ndarray, worst: np.ndarray, partner: np.ndarray) -> None:
-    """The threaded engine's second pass: disc i adds up the pair forces of :func:`pair_forces`
-    (the pairs (h, i), h < i, listed by ``toff``/``tpair``/``towner`` in increasing h, with minus
-    sign; then its own pairs in increasing j; then the walls), in exactly the order and with exactly
-    the operations of :func:`accelerations_half_csr`: the same numbers to the last bit. Writes only
-    row i: a parallel loop over i has no race."""
-    W, g, a, m = p[P_W], p[P_G], p[P_A], p[P_M]
-    kn, gn, gs = p[P_KN], p[P_GN], p[P_GS]
-    for i in numba.prange(x.shape[0]):
-        ax = 0.0
-        ay = 0.0
-        wmax = 0.0
-        wj = 0
-        for t in range(toff[i], toff[i + 1]):
-            k = tpair[t]
-            delta = fp[k, 2]
-            if delta <= 0.0:
-                continue
-            ax -= fp[k, 0]
-            ay -= fp[k, 1]
-            if delta > wmax:
-                wmax = delta
-                wj = towner[t]
-        fx = 0.0
-        fy = 0.0
-        for k in range(off[i], off[i + 1]):
-            delta = fp[k, 2]
-            if delta <= 0.0:
-                continue
-            fx += fp[k, 0]
-            fy += fp[k, 1]
-            if delta > wmax:
-                wmax = delta
-                wj = idx[k]
-        px, py, dw, which = wall_forces(x[i, 0], v[i, 0], v[i, 1], a, W, kn, gn, gs, m)
-        fx += px
-        fy += py
-        if dw > wmax:
-            wmax = dw
-            wj = which
-        acc[i, 0] = (ax + fx) / m
-        acc[i, 1] = (ay + fy) / m - g
-        worst[i] = wmax
-        partner[i] = wj
+        _, _, dw, which = wall_forces(x[i, 0], 0.0, 0.0, a, W, 0.0, 0.0, 0.0, 1.0)
+        if dw > worst[i]:
+            worst[i] = dw
+            partner[i] = which
 
 
 @numba.njit(cache=True)
@@ -291,10 +330,26 @@ def accelerations(x: np.ndarray, v: np.ndarray, nbr: np.ndarray, nn: np.ndarray,
 
 @numba.njit(cache=True)
 def accelerations_half(x: np.ndarray, v: np.ndarray, nbr: np.ndarray, nn: np.ndarray, p: np.ndarray,
-                       acc: np.ndarray, worst: np.ndarray, partner: np.ndarray) -> None:
-    """:func:`accelerations_half_csr` from a half list in the padded layout ``nbr[i, :nn[i]]``."""
+                       acc: np.ndarray, worst: np.ndarray, partner: np.ndarray) -> float:
+    """:func:`accelerations_half_csr` and :func:`overlaps_half_csr` from a half list in the padded
+    layout ``nbr[i, :nn[i]]``; returns the largest overlap."""
     off, idx = padded_to_csr(nbr, nn)
-    accelerations_half_csr(x, v, off, idx, p, acc, worst, partner)
+    overlaps_half_csr(x, off, idx, p, worst, partner)
+    work_i, work_f = half_work_arrays(off, len(x), 1, off[-1])
+    return accelerations_half_csr(x, v, off, idx, work_i, work_f, p, acc)
+
+
+@numba.njit(cache=True)
+def half_work_arrays(off: np.ndarray, n: int, chunks: int, room: int) -> tuple[tuple, tuple]:
+    """The work arrays of the half-list kernels for ``n`` discs, lists of up to ``room`` pairs, cut
+    in ``chunks`` ranges (the chunked kernel): (owner, touch_i, touch_j, chunk_end), owner filled
+    for the list ``off``, and (sums, pair_force). Untouched pages of the large arrays cost no
+    memory (the serial kernel never touches pair_force)."""
+    owner = np.empty(room, dtype=np.int64)
+    owners(off, owner)
+    work_i = (owner, np.empty(room, dtype=np.int64), np.empty(room, dtype=np.int64),
+              np.zeros(chunks, dtype=np.int64))
+    return work_i, (np.zeros((n, 4)), np.empty((room, 3)))
 
 
 def elastic_energy(positions: np.ndarray, width: float, length: float, radius: float,

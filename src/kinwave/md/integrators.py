@@ -28,8 +28,8 @@ import math
 
 import numba
 
-from kinwave.md.forces import P_L, accelerations_half_csr
-from kinwave.md.neighbours import build_csr, min_image, stale, transpose
+from kinwave.md.forces import P_L, accelerations_half_csr, overlaps_half_csr
+from kinwave.md.neighbours import build_csr, mean_displacement, min_image, moved_too_far, owners
 
 INTEGRATORS = ("verlet", "gear5")
 
@@ -48,49 +48,45 @@ def _wrap(y, length):
 
 
 @numba.njit(cache=True)
-def serial_forces(x, v, off, idx, tr, fp, p, acc, worst, partner) -> None:
-    """The serial engine's forces: one pass over the half list, Newton's third law
-    (``tr``, ``fp``: the threaded engine's transposed list and pair buffer, unused here)."""
-    accelerations_half_csr(x, v, off, idx, p, acc, worst, partner)
-
-
-# What the step loops below are compiled with: the serial engine's forces, no transposed list.
-# kinwave.md.parallel compiles the same loops with its two-pass threaded forces instead.
-TRANSPOSED = False
-neighbour_forces = serial_forces
+def neighbour_forces(x, v, off, idx, work_i, work_f, p, acc, worst, partner, max_overlap) -> float:
+    """The forces of the half list (kinwave.md.forces.accelerations_half_csr, each pair once,
+    Newton's third law, with its work arrays ``work_i``, ``work_f``); returns the largest overlap,
+    and when it exceeds ``max_overlap`` fills ``worst``/``partner`` for the guard's report.
+    kinwave.md.parallel compiles this and the loops below again with the chunked kernel on threads."""
+    most = accelerations_half_csr(x, v, off, idx, work_i, work_f, p, acc)
+    if most > max_overlap:
+        overlaps_half_csr(x, off, idx, p, worst, partner)
+    return most
 
 
 @numba.njit(cache=True)
-def forces_at(x, vpred, p, cutoff, half_skin, cap, off, idx, tr, fp, xref, acc, worst, partner,
-              err, k, sum_dx, sum_dy) -> bool:
-    """Accelerations at (x, vpred) into ``acc``, rebuilding the neighbour list first if it went
-    stale; False (and ``err`` set) if the list overflowed."""
-    if not refresh(x, p, cutoff, half_skin, cap, off, idx, tr, xref, err, k, sum_dx, sum_dy):
+def forces_at(x, vpred, p, cutoff, cap, off, idx, work_i, work_f, xref, acc, worst, partner, err,
+              k, max_overlap, rebuild) -> float:
+    """Accelerations at (x, vpred) into ``acc``, rebuilding the neighbour list first if
+    ``rebuild``; the largest overlap, or -1 (and ``err`` set) if the rebuilt list overflowed."""
+    if rebuild and not refresh(x, p, cutoff, cap, off, idx, work_i[0], xref, err, k):
+        return -1.0
+    return neighbour_forces(x, vpred, off, idx, work_i, work_f, p, acc, worst, partner, max_overlap)
+
+
+@numba.njit(cache=True)
+def not_finite(coords_sum) -> bool:
+    """Whether a disc has a non-finite coordinate or velocity (given their sum)."""
+    return not math.isfinite(coords_sum)
+
+
+@numba.njit(cache=True)
+def refresh(x, p, cutoff, cap, off, idx, owner, xref, err, k) -> bool:
+    """Rebuild the (half) neighbour list and ``owner``, the first disc of each pair; False (and
+    ``err`` set) if it overflowed."""
+    most = build_csr(x, p[0], p[P_L], cutoff, cap, off, idx, xref, True)
+    if most >= cap:
+        err[0] = ERR_NEIGHBOURS
+        err[1] = k
+        err[2] = most
+        err[3] = cap
         return False
-    neighbour_forces(x, vpred, off, idx, tr, fp, p, acc, worst, partner)
-    return True
-
-
-@numba.njit(cache=True)
-def bad(worst_i, max_overlap, coords_sum) -> bool:
-    """Whether a disc overlaps too much or has a non-finite coordinate or velocity (their sum)."""
-    return worst_i > max_overlap or not math.isfinite(coords_sum)
-
-
-@numba.njit(cache=True)
-def refresh(x, p, cutoff, half_skin, cap, off, idx, tr, xref, err, k, sum_dx, sum_dy) -> bool:
-    """Rebuild the (half) neighbour list if it went stale, and its transpose ``tr`` = (toff,
-    tpair, towner) for the threaded engine; False (and ``err`` set) if it overflowed."""
-    if stale(x, xref, p[P_L], half_skin, sum_dx, sum_dy):
-        most = build_csr(x, p[0], p[P_L], cutoff, cap, off, idx, xref, True)
-        if most >= cap:
-            err[0] = ERR_NEIGHBOURS
-            err[1] = k
-            err[2] = most
-            err[3] = cap
-            return False
-        if TRANSPOSED:
-            transpose(off, idx, tr[0], tr[1], tr[2])
+    owners(off, owner)
     return True
 
 
@@ -99,7 +95,9 @@ def guard(x, v, worst, partner, max_overlap, err, errval, k) -> bool:
     """True (and ``err``/``errval`` set) if a value is not finite or an overlap exceeds the limit.
 
     The step loops test each disc as they update it (a sum of its coordinates and velocities is not
-    finite if one of them is not) and call this to find and report the first offender."""
+    finite if one of them is not), the forces return the largest overlap and, when it exceeds the
+    limit, fill ``worst``/``partner``; the loops then call this to find and report the first
+    offender."""
     for i in range(x.shape[0]):
         if worst[i] > max_overlap:
             err[0] = ERR_OVERLAP
@@ -120,49 +118,74 @@ def guard(x, v, worst, partner, max_overlap, err, errval, k) -> bool:
 
 @numba.njit(cache=True)
 def verlet_steps(x, v, hist, vpred, n_steps, dt, p, cutoff, half_skin, max_overlap,
-                 cap, off, idx, tr, fp, xref, worst, partner, err, errval) -> int:
-    """``n_steps`` of velocity Verlet; ``hist[0]`` holds a(t) on entry and on exit."""
+                 cap, off, idx, work_i, work_f, xref, worst, partner, err, errval) -> int:
+    """``n_steps`` of velocity Verlet; ``hist[0]`` holds a(t) on entry and on exit.
+
+    The second half-kick of a step, v += dt/2 a(t+dt), is done in the same pass over the discs as
+    the first half-kick and drift of the next step (the same operations in the same order: one pass
+    less over memory), and the last one after the loop; a disc found non-finite in that pass fails
+    the step before."""
     acc = hist[0]
     n = x.shape[0]
     length = p[P_L]
     hdt = 0.5 * dt
+    mx, my = mean_displacement(x, xref, length)
     for k in range(n_steps):
         sum_dx = 0.0
         sum_dy = 0.0
+        e2 = 0.0
+        n_bad = 0
         for i in numba.prange(n):
+            if k > 0:
+                for c in range(2):
+                    v[i, c] += hdt * acc[i, c]
+                n_bad += not_finite(x[i, 0] + x[i, 1] + v[i, 0] + v[i, 1])
             for c in range(2):
                 vh = v[i, c] + hdt * acc[i, c]
                 v[i, c] = vh
                 x[i, c] += dt * vh
                 vpred[i, c] = vh + hdt * acc[i, c]
             x[i, 1] = _wrap(x[i, 1], length)
-            sum_dx += x[i, 0] - xref[i, 0]
-            sum_dy += min_image(x[i, 1] - xref[i, 1], length)
-        if not forces_at(x, vpred, p, cutoff, half_skin, cap, off, idx, tr, fp, xref, acc, worst,
-                         partner, err, k, sum_dx, sum_dy):
-            return k
-        n_bad = 0
-        for i in numba.prange(n):
-            for c in range(2):
-                v[i, c] += hdt * acc[i, c]
-            n_bad += bad(worst[i], max_overlap, x[i, 0] + x[i, 1] + v[i, 0] + v[i, 1])
+            ddx = x[i, 0] - xref[i, 0]
+            ddy = min_image(x[i, 1] - xref[i, 1], length)
+            sum_dx += ddx
+            sum_dy += ddy
+            e2 = max(e2, (ddx - mx) ** 2 + (ddy - my) ** 2)
         if n_bad > 0:
+            guard(x, v, worst, partner, max_overlap, err, errval, k - 1)
+            return k - 1
+        rebuild, mx, my = moved_too_far(e2, mx, my, sum_dx / n, sum_dy / n, half_skin)
+        most = forces_at(x, vpred, p, cutoff, cap, off, idx, work_i, work_f, xref, acc, worst,
+                         partner, err, k, max_overlap, rebuild)
+        if most < 0.0:
+            return k
+        if most > max_overlap:
             guard(x, v, worst, partner, max_overlap, err, errval, k)
             return k
+    n_bad = 0
+    for i in numba.prange(n):
+        for c in range(2):
+            v[i, c] += hdt * acc[i, c]
+        n_bad += not_finite(x[i, 0] + x[i, 1] + v[i, 0] + v[i, 1])
+    if n_bad > 0:
+        guard(x, v, worst, partner, max_overlap, err, errval, n_steps - 1)
+        return n_steps - 1
     return n_steps
 
 
 @numba.njit(cache=True)
 def gear5_steps(x, v, hist, vpred, acc, n_steps, dt, p, cutoff, half_skin, max_overlap,
-                cap, off, idx, tr, fp, xref, worst, partner, err, errval) -> int:
+                cap, off, idx, work_i, work_f, xref, worst, partner, err, errval) -> int:
     """``n_steps`` of the six-value Gear predictor-corrector; ``hist`` = (r2, r3, r4, r5)."""
     c0, c1, c2, c3, c4, c5 = 3.0 / 20.0, 251.0 / 360.0, 1.0, 11.0 / 18.0, 1.0 / 6.0, 1.0 / 60.0
     n = x.shape[0]
     length = p[P_L]
     h2 = 0.5 * dt * dt
+    mx, my = mean_displacement(x, xref, length)
     for k in range(n_steps):
         sum_dx = 0.0
         sum_dy = 0.0
+        e2 = 0.0
         for i in numba.prange(n):
             for c in range(2):
                 r1 = dt * v[i, c]
@@ -176,10 +199,15 @@ def gear5_steps(x, v, hist, vpred, acc, n_steps, dt, p, cutoff, half_skin, max_o
                 hist[1, i, c] = r3 + 4.0 * r4 + 10.0 * r5
                 hist[2, i, c] = r4 + 5.0 * r5
             x[i, 1] = _wrap(x[i, 1], length)
-            sum_dx += x[i, 0] - xref[i, 0]
-            sum_dy += min_image(x[i, 1] - xref[i, 1], length)
-        if not forces_at(x, vpred, p, cutoff, half_skin, cap, off, idx, tr, fp, xref, acc, worst,
-                         partner, err, k, sum_dx, sum_dy):
+            ddx = x[i, 0] - xref[i, 0]
+            ddy = min_image(x[i, 1] - xref[i, 1], length)
+            sum_dx += ddx
+            sum_dy += ddy
+            e2 = max(e2, (ddx - mx) ** 2 + (ddy - my) ** 2)
+        rebuild, mx, my = moved_too_far(e2, mx, my, sum_dx / n, sum_dy / n, half_skin)
+        most = forces_at(x, vpred, p, cutoff, cap, off, idx, work_i, work_f, xref, acc, worst,
+                         partner, err, k, max_overlap, rebuild)
+        if most < 0.0:
             return k
         n_bad = 0
         for i in numba.prange(n):
@@ -192,8 +220,8 @@ def gear5_steps(x, v, hist, vpred, acc, n_steps, dt, p, cutoff, half_skin, max_o
                 hist[2, i, c] += c4 * corr
                 hist[3, i, c] += c5 * corr
             x[i, 1] = _wrap(x[i, 1], length)
-            n_bad += bad(worst[i], max_overlap, x[i, 0] + x[i, 1] + v[i, 0] + v[i, 1])
-        if n_bad > 0:
+            n_bad += not_finite(x[i, 0] + x[i, 1] + v[i, 0] + v[i, 1])
+        if n_bad > 0 or most > max_overlap:
             guard(x, v, worst, partner, max_overlap, err, errval, k)
             return k
     return n_steps

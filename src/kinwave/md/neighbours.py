@@ -4,8 +4,8 @@ Every pair closer than ``2a + skin`` goes in the list of both discs (a full list
 serial engine, of the lower-numbered one (a half list), sorted by index. The list stays
 valid while no two discs have closed in by more than the skin: it is rebuilt when the largest
 displacement since the build, measured from the mean displacement of all discs (a common
-translation, the bulk flow down the tube, moves no pair closer), exceeds half the skin. Walls are not
-in the list: the force kernel checks them for every disc.
+translation, the bulk flow down the tube, moves no pair closer), may exceed half the skin
+(:func:`moved_too_far`). Walls are not in the list: the force kernel checks them for every disc.
 
 Layout: compressed rows (CSR): the neighbours of disc i are ``idx[off[i]:off[i + 1]]``. The engine
 uses it: a disc has ~2.5 half-list neighbours in the paper's flow, so the padded (N, capacity) array
@@ -34,12 +34,9 @@ def capacity(radius: float, skin: float, max_overlap: float) -> int:
 
 @numba.njit(cache=True)
 def min_image(dy: float, length: float) -> float:
-    """The periodic image of a y separation closest to zero."""
-    if dy > 0.5 * length:
-        return dy - length
-    if dy < -0.5 * length:
-        return dy + length
-    return dy
+    """The periodic image of a y separation closest to zero (written as selects: no branch)."""
+    half = 0.5 * length
+    return dy - length if dy > half else (dy + length if dy < -half else dy)
 
 
 @numba.njit(cache=True)
@@ -100,14 +97,19 @@ def build_csr(x: np.ndarray, width: float, length: float, cutoff: float, cap: in
         x1 = min(cx + 2, ncx)
         for oy in range(-reach, reach + 1):
             ky = cy + oy
+            shift = 0.0  # the periodic image of a row across the seam: no min_image per candidate
             if ky < 0:
                 ky += ncy
+                shift = -length
             elif ky >= ncy:
                 ky -= ncy
+                shift = length
             row = ky * ncx
             for m in range(start[row + x0], start[row + x1]):
                 dx = xi - sx[m]
-                dy = min_image(yi - sy[m], length)
+                dy = yi - sy[m] - shift
+                if reach == 0:  # one cell holds the whole tube
+                    dy = min_image(dy, length)
                 j = order[m]
                 idx[top + min(k, cap - 1)] = j   # no branch: the test below is a coin toss
                 k += (dx * dx + dy * dy < c2) & ((j > i) if half else (j != i))
@@ -126,26 +128,11 @@ def build_csr(x: np.ndarray, width: float, length: float, cutoff: float, cap: in
 
 
 @numba.njit(cache=True)
-def transpose(off: np.ndarray, idx: np.ndarray, toff: np.ndarray, tpair: np.ndarray,
-              towner: np.ndarray) -> None:
-    """For a half list (``off``, ``idx``): the pairs (h, j), h < j, that name disc j second, as
-    ``tpair[toff[j]:toff[j + 1]]`` (pair numbers k into ``idx``) and ``towner`` (h), in increasing
-    h (a counting sort, O(pairs))."""
-    n = off.shape[0] - 1
-    for j in range(n + 1):
-        toff[j] = 0
-    for k in range(off[n]):
-        toff[idx[k] + 1] += 1
-    for j in range(n):
-        toff[j + 1] += toff[j]
-    fill = toff[:-1].copy()
-    for h in range(n):
-        for k in range(off[h], off[h + 1]):
-            j = idx[k]
-            t = fill[j]
-            tpair[t] = k
-            towner[t] = h
-            fill[j] = t + 1
+def owners(off: np.ndarray, owner: np.ndarray) -> None:
+    """``owner[k]`` = i for every pair k = ``off[i]`` .. ``off[i + 1] - 1`` of a compressed list."""
+    for i in range(off.shape[0] - 1):
+        for k in range(off[i], off[i + 1]):
+            owner[k] = i
 
 
 @numba.njit(cache=True)
@@ -181,18 +168,29 @@ def padded_to_csr(nbr: np.ndarray, nn: np.ndarray) -> tuple[np.ndarray, np.ndarr
 
 
 @numba.njit(cache=True)
-def stale(x: np.ndarray, xref: np.ndarray, length: float, half_skin: float, sum_dx: float,
-          sum_dy: float) -> bool:
-    """Whether some disc moved more than ``half_skin`` relative to the mean displacement since the
-    last build (then a pair may have closed in by more than the skin). ``sum_dx``, ``sum_dy``: the
-    displacements summed over all discs (the step loops add them up as they move the discs)."""
+def mean_displacement(x: np.ndarray, xref: np.ndarray, length: float) -> tuple[float, float]:
+    """The mean displacement of the discs since the list was built at ``xref`` (periodic in y)."""
     n = x.shape[0]
-    mx = sum_dx / n
-    my = sum_dy / n
-    h2 = half_skin * half_skin
+    sx = 0.0
+    sy = 0.0
     for i in range(n):
-        ex = x[i, 0] - xref[i, 0] - mx
-        ey = min_image(x[i, 1] - xref[i, 1], length) - my
-        if ex * ex + ey * ey > h2:
-            return True
-    return False
+        sx += x[i, 0] - xref[i, 0]
+        sy += min_image(x[i, 1] - xref[i, 1], length)
+    return sx / n, sy / n
+
+
+@numba.njit(cache=True)
+def moved_too_far(e2max: float, mx_old: float, my_old: float, mx: float, my: float,
+                  half_skin: float) -> tuple[bool, float, float]:
+    """Whether the list went stale in this step, and the mean displacement to measure from next.
+
+    The step loops move the discs and, in the same pass, take the largest squared distance
+    ``e2max`` of a disc's displacement d_i from the previous step's mean displacement m_old (the
+    new mean m is known only at the end of the pass). As |d_i - m| <= |d_i - m_old| + |m - m_old|,
+    the list is stale when sqrt(e2max) + |m - m_old| > half the skin: never later than the exact
+    test, and earlier by at most one step's mean displacement (~1e-3 cm against a half skin of
+    0.04 cm). Returns (stale, mean to use next: (0, 0) after a rebuild, else m)."""
+    shift = math.sqrt((mx - mx_old) ** 2 + (my - my_old) ** 2)
+    if math.sqrt(e2max) + shift > half_skin:
+        return True, 0.0, 0.0
+    return False, mx, my
