@@ -7,6 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 
+from kinwave import flux as kflux
 from kinwave import md, md_accuracy as acc
 from kinwave.md import State, forces
 
@@ -139,3 +140,114 @@ def test_stability_limit_reports_the_first_blow_up() -> None:
                               max_overlap=0.9)
     assert res["largest_stable_dt"] == 5e-5 and res["first_unstable_dt"] == 2e-3
     assert "time step dt = 0.002 s" in res["blow_up_message"]
+
+
+def test_replicas_grow_in_proportion_to_dt_and_are_at_least_one() -> None:
+    assert [acc.replicas(dt, 2.5e-5) for dt in (1.25e-5, 2.5e-5, 5e-5, 7.5e-5, 1e-4, 1.5e-4, 2.5e-4)] == \
+        [1, 1, 2, 3, 4, 6, 10]
+    assert acc.replicas(1e-6, 2.5e-5) == 1
+    with pytest.raises(ValueError, match="replica_dt > 0"):
+        acc.replicas(5e-5, 0.0)
+
+
+def test_combine_is_the_weighted_mean_with_its_propagated_error() -> None:
+    v, e = acc.combine([1.0, 2.0, 6.0], [0.3, 0.4, 1.2])
+    assert v == pytest.approx(3.0) and e == pytest.approx(np.sqrt(0.09 + 0.16 + 1.44) / 3)
+    # weights = sample numbers: the pooled ratio estimator (total sum / total number) of two runs
+    v, e = acc.combine([1.0, 3.0], [1.0, 1.0], [1.0, 3.0])
+    assert v == pytest.approx((1 * 1 + 3 * 3) / 4) and e == pytest.approx(np.sqrt(1 + 9) / 4)
+    with pytest.raises(ValueError, match="positive sum"):
+        acc.combine([1.0], [1.0], [0.0])
+
+
+def test_combine_error_has_unit_pulls_and_scatter_chi2_has_unit_mean() -> None:
+    # 4 runs of errors 0.1..0.4 around 5: pulls of the pooled mean have sd 1, chi2/dof mean 1
+    rng = np.random.default_rng(1)
+    e = np.array([0.1, 0.2, 0.3, 0.4])
+    pulls, chi = [], []
+    for _ in range(2000):
+        x = 5.0 + rng.normal(0, e)
+        m, err = acc.combine(list(x), list(e))
+        pulls.append((m - 5.0) / err)
+        c, dof = acc.scatter_chi2(list(x), list(e), m)
+        chi.append(c / dof)
+    assert 0.93 < np.std(pulls) < 1.07  # sd of the sample sd: 1/sqrt(4000) = 0.016
+    assert dof == 3
+    # about its plain (not inverse-variance) mean the chi2 exceeds n - 1 slightly for unequal errors:
+    # E = sum(1 - 2/n) + sum_k e_k^2 / (n^2) * sum_j 1/e_j^2 (closed form)
+    expect = (len(e) * (1 - 2 / len(e)) + np.sum(e**2) * np.sum(1 / e**2) / len(e) ** 2) / 3
+    assert np.mean(chi) == pytest.approx(expect, rel=0.06)
+
+
+def test_scatter_chi2_closed_form() -> None:
+    assert acc.scatter_chi2([1.0, 3.0], [1.0, 2.0], 2.0) == (pytest.approx(1.0 + 0.25), 1)
+
+
+def test_fit_dt_bias_slope_error_of_a_straight_line() -> None:
+    # one integrator, exact data (chi2 = 0, covariance unscaled): Var C = sigma^2 / sum (dt - mean)^2
+    dts = np.array([1e-5, 2e-5, 4e-5, 8e-5])
+    fit = acc.fit_dt_bias(["verlet"] * 4, list(dts), list(-13.0 - 2000.0 * dts), [0.2] * 4, {"verlet": 1.0})
+    assert fit.slope_err["verlet"] == pytest.approx(0.2 / np.sqrt(np.sum((dts - dts.mean()) ** 2)), rel=1e-9)
+    assert fit.limit_err == pytest.approx(0.2 * np.sqrt(np.sum(dts**2) / (4 * np.sum((dts - dts.mean()) ** 2))),
+                                          rel=1e-9)
+    assert fit.bias("verlet", 4e-5)[1] == pytest.approx(fit.slope_err["verlet"] * 4e-5)
+
+
+def _curve(rho, j, j_err, n):
+    rho, j, j_err, n = (np.asarray(x, dtype=float) for x in (rho, j, j_err, n))
+    return kflux.FluxCurve(rho=rho, j=j, j_err=j_err, n=n.astype(int), v=j / rho, v_err=j_err / rho, n_blocks=10)
+
+
+def test_common_densities_need_presence_everywhere_and_enough_samples_per_run_on_average() -> None:
+    a = _curve([20, 21, 22], [1, 1, 1], [1, 1, 1], [900, 2000, 5000])
+    b = _curve([20, 21, 22], [1, 1, 1], [1, 1, 1], [1200, 2000, 5000])
+    c = _curve([21, 22], [1, 1], [1, np.nan], [2000, 5000])
+    # rho = 20: 1050 per run on average over the replicas a, b (one run alone has 900) -> kept
+    np.testing.assert_array_equal(acc.common_densities([[a, b], [b]], 1000), [20, 21, 22])
+    np.testing.assert_array_equal(acc.common_densities([[a], [b]], 1000), [21, 22])
+    # missing in one run (20) or with no error estimate in one run (22) -> dropped
+    np.testing.assert_array_equal(acc.common_densities([[a, b], [b, c]], 1000), [21])
+
+
+def _obs(v, v_err, j, j_err, n=2000):
+    return acc.Observables(v, v_err, _curve([25.0], [j], [j_err], [n]), 29.0)
+
+
+def test_bias_table_pools_replicas_and_scales_sigma_stat_by_effective_duration() -> None:
+    # exact lines in dt: v = -13 - 2000 dt, j(25) = -330 - 50000 dt; the reference (1 run) has
+    # errors 0.2 / 5 per 29 s run; a setting with 4 runs of the same error pools to half of it
+    order = {"verlet": 1.0, "gear5": 1.0}
+    settings = [("verlet", 1.25e-5), ("verlet", 5e-5), ("verlet", 1e-4), ("gear5", 2.5e-5), ("gear5", 5e-5)]
+    reps = {1.25e-5: 1, 5e-5: 2, 1e-4: 4, 2.5e-5: 1}
+    obs = {acc.key(s): [_obs(-13.0 - 2000.0 * s[1], 0.2, -330.0 - 50000.0 * s[1], 5.0)] * reps[s[1]]
+           for s in settings}
+    t = acc.bias_table(settings, obs, reference=settings[0], min_samples=1000, order=order,
+                       run_length=29.0, production_length=29.0)
+    assert t["compared_densities"] == [25.0]
+    f = t["fits"]["mean_velocity"]
+    assert f["limit"] == pytest.approx(-13.0) and f["slope"]["verlet"] == pytest.approx(-2000.0)
+    assert f["sigma_stat"] == pytest.approx(0.2) and f["sigma_stat_all_runs"] == pytest.approx(0.2)
+    assert f["replica_chi2_dof"] == pytest.approx(0.0) and f["replica_dof"] == 1 + 3 + 1
+    row = t["settings"]["verlet@0.0001"]
+    assert row["replicas"] == 4 and row["effective_duration_s"] == 116.0 and row["stat_scale"] == 2.0
+    assert row["value"]["mean_velocity"]["err"] == pytest.approx(0.1)
+    assert row["bias"]["mean_velocity"]["own_sigma_stat"] == pytest.approx(0.2)
+    b, e = row["bias"]["j(rho=25)"]["bias"], row["bias"]["j(rho=25)"]["bias_err"]
+    assert b == pytest.approx(-5.0) and row["bias_over_stat"]["j(rho=25)"] == pytest.approx((5.0 + 2 * e) / 5.0)
+    assert row["bias"]["j(rho=25)"]["point_over_stat"] == pytest.approx(1.0)
+    assert row["worst"] == max(row["bias_over_stat"].values())
+    # sigma_stat of a longer reference: its pooled error times sqrt(its runs x run / production)
+    t2 = acc.bias_table(settings, obs, reference=settings[0], min_samples=1000, order=order,
+                        run_length=29.0, production_length=14.5)
+    assert t2["fits"]["mean_velocity"]["sigma_stat"] == pytest.approx(0.2 * np.sqrt(2))
+
+
+def test_verdict_and_unresolved_cheaper_settings() -> None:
+    rows = [{"key": "ref", "cost": 1.0, "worst": 0.3, "worst_point_over_stat": 0.1},
+            {"key": "a", "cost": 0.5, "worst": 0.7, "worst_point_over_stat": 0.3},   # error bar fails it
+            {"key": "b", "cost": 0.2, "worst": 1.1, "worst_point_over_stat": 0.6},   # point estimate fails it
+            {"key": "c", "cost": 0.1, "worst": 0.9, "worst_point_over_stat": 0.45}]
+    assert [acc.verdict(r, fraction=0.5) for r in rows] == ["accepted", "unresolved", "biased", "unresolved"]
+    assert acc.unresolved_cheaper(rows, rows[0], fraction=0.5) == ["c", "a"]
+    assert acc.unresolved_cheaper(rows, rows[1], fraction=0.5) == ["c"]
+    assert acc.unresolved_cheaper(rows, None, fraction=0.5) == ["c", "a"]

@@ -14,10 +14,12 @@ at dt = 5e-5 s; the engine offers that (``gear5``) and velocity Verlet (``verlet
     by the engine's own :func:`kinwave.md.forces.contact` with k_n = 0) should vanish;
     :func:`energy_balance` gives its residual relative to the dissipated energy;
 (c) **observables**: the steady mean velocity and the flux-density curve j(rho) (Fig. 2, via
-    :mod:`kinwave.flux`) of a steady run, with their batch-means errors. Their dependence on dt is
-    fitted as O(dt) = O_0 + C_integrator dt^p (:func:`fit_dt_bias`), so the bias of a setting is
-    measured against the dt -> 0 limit (the reference's own bias included), and compared with the
-    statistical error the scene's production run has (:func:`recommend`).
+    :mod:`kinwave.flux`) of steady runs, with their batch-means errors; a setting has
+    :func:`replicas` independent runs (warm states of different seeds), pooled by :func:`combine`.
+    Their dependence on dt is fitted as O(dt) = O_0 + C_integrator dt^p (:func:`fit_dt_bias`), so
+    the bias of a setting is measured against the dt -> 0 limit (the reference's own bias
+    included), and compared with the statistical error the scene's production run has
+    (:func:`bias_table`, :func:`recommend`).
 
 Everything here is a function of arrays and states; the stage ``stages/md_speed_vs_error.py`` runs it.
 """
@@ -230,6 +232,38 @@ def observables(times: np.ndarray, positions: np.ndarray, velocities: np.ndarray
                        float(times[-1] - times[0]))
 
 
+def replicas(dt: float, replica_dt: float) -> int:
+    """The number of independent runs of a setting at step ``dt``: dt / ``replica_dt`` rounded,
+    at least 1, so every setting takes about the same number of steps (the CPU time of a step
+    barely depends on dt) and the settings at large dt, which carry the lever arm of the bias fit,
+    get the longest effective duration."""
+    if not (dt > 0 and replica_dt > 0):
+        raise ValueError(f"replicas needs dt > 0 and replica_dt > 0, got {dt}, {replica_dt}")
+    return max(1, int(round(dt / replica_dt)))
+
+
+def combine(values: list[float], errors: list[float],
+            weights: list[float] | None = None) -> tuple[float, float]:
+    """Weighted mean sum(w v) / sum(w) of independent estimates (equal weights by default) and its
+    standard error sqrt(sum(w^2 e^2)) / sum(w). Weights proportional to the sample numbers pool
+    ratio estimators (j at one density) as one estimator over all the runs would."""
+    v, e = np.asarray(values, dtype=np.float64), np.asarray(errors, dtype=np.float64)
+    w = np.ones(len(v)) if weights is None else np.asarray(weights, dtype=np.float64)
+    if len(v) < 1 or len(e) != len(v) or len(w) != len(v):
+        raise ValueError(f"combine needs >= 1 value and as many errors and weights, got {len(v)}, {len(e)}, {len(w)}")
+    if not (np.all(w >= 0) and w.sum() > 0):
+        raise ValueError("combine needs weights >= 0 with a positive sum")
+    return float(np.sum(w * v) / w.sum()), float(np.sqrt(np.sum(w * w * e * e)) / w.sum())
+
+
+def scatter_chi2(values: list[float], errors: list[float], mean: float) -> tuple[float, int]:
+    """sum ((v - mean) / e)^2 of independent estimates about their pooled mean, and its degrees of
+    freedom n - 1: the check that the replicas of a setting scatter as their batch-means errors say
+    (chi2/dof ~ 1)."""
+    v, e = np.asarray(values, dtype=np.float64), np.asarray(errors, dtype=np.float64)
+    return float(np.sum(((v - mean) / e) ** 2)), len(v) - 1
+
+
 @dataclass(frozen=True)
 class BiasFit:
     """O(dt) = limit + slope[integrator] dt^order[integrator], weighted least squares."""
@@ -246,6 +280,15 @@ class BiasFit:
         k = 1 + self.names.index(integrator)
         x = dt ** self.order[integrator]
         return self.slope[integrator] * x, float(math.sqrt(self.cov[k, k]) * x)
+
+    @property
+    def limit_err(self) -> float:
+        return float(math.sqrt(self.cov[0, 0]))
+
+    @property
+    def slope_err(self) -> dict[str, float]:
+        """The standard error of each integrator's slope C."""
+        return {n: float(math.sqrt(self.cov[1 + i, 1 + i])) for i, n in enumerate(self.names)}
 
 
 def fit_dt_bias(integrators: list[str], dts: list[float], values: list[float], errors: list[float],
@@ -273,16 +316,21 @@ def fit_dt_bias(integrators: list[str], dts: list[float], values: list[float], e
                    dict(order), cov, names, chi2_dof)
 
 
-def common_densities(curves: list[kflux.FluxCurve], min_samples: int) -> np.ndarray:
-    """Densities with at least ``min_samples`` samples and a finite error in every curve."""
-    sets = [set(c.rho[(c.n >= min_samples) & np.isfinite(c.j_err) & (c.j_err > 0)].tolist()) for c in curves]
+def common_densities(runs: list[list[kflux.FluxCurve]], min_samples: int) -> np.ndarray:
+    """Densities compared across settings: present with a finite error in every run of every
+    setting (``runs``: one list of replica curves per setting), and with at least ``min_samples``
+    samples per run, on average over its replicas, in every setting."""
+    sets = []
+    for curves in runs:
+        present = set.intersection(*[set(c.rho[np.isfinite(c.j_err) & (c.j_err > 0)].tolist()) for c in curves])
+        sets.append({r for r in present if np.mean([at_density(c, r)[2] for c in curves]) >= min_samples})
     return np.array(sorted(set.intersection(*sets))) if sets else np.empty(0)
 
 
-def at_density(curve: kflux.FluxCurve, rho: float) -> tuple[float, float]:
-    """j and its error at density ``rho`` of a curve."""
+def at_density(curve: kflux.FluxCurve, rho: float) -> tuple[float, float, int]:
+    """j, its error and the number of samples at density ``rho`` of a curve."""
     k = int(np.nonzero(np.isclose(curve.rho, rho))[0][0])
-    return float(curve.j[k]), float(curve.j_err[k])
+    return float(curve.j[k]), float(curve.j_err[k]), int(curve.n[k])
 
 
 # --------------------------------------------------------------------------- cost, stability
@@ -344,6 +392,24 @@ def recommend(rows: list[dict[str, object]], *, fraction: float,
     ok = sorted((r for r in rows if float(r["worst"]) < fraction),  # type: ignore[arg-type]
                 key=lambda r: float(r["cost"]))  # type: ignore[arg-type]
     return next((r for r in ok if accept is None or accept(r)), None)
+
+
+def verdict(row: dict[str, object], *, fraction: float) -> str:
+    """"accepted" (bound ``worst`` below ``fraction``), "biased" (the point estimate alone,
+    ``worst_point_over_stat``, is not below it: more data would not help) or "unresolved" (only
+    the error bar fails it: more data could)."""
+    if float(row["worst"]) < fraction:  # type: ignore[arg-type]
+        return "accepted"
+    return "biased" if float(row["worst_point_over_stat"]) >= fraction else "unresolved"  # type: ignore[arg-type]
+
+
+def unresolved_cheaper(rows: list[dict[str, object]], chosen: dict[str, object] | None, *,
+                       fraction: float) -> list[str]:
+    """Keys of the rows cheaper than ``chosen`` (all rows if None) that are "unresolved"
+    (:func:`verdict`), cheapest first: the recommendation is resolution-limited when there are any."""
+    cheaper = [r for r in rows if chosen is None or float(r["cost"]) < float(chosen["cost"])]  # type: ignore[arg-type]
+    return [str(r["key"]) for r in sorted(cheaper, key=lambda r: float(r["cost"]))  # type: ignore[arg-type]
+            if verdict(r, fraction=fraction) == "unresolved"]
 
 # --------------------------------------------------------------------------- the measurements
 Setting = tuple[str, float]  # (integrator, dt)
@@ -436,47 +502,90 @@ def energy_errors(state: State, tube: Tube, grains: Grains, settings: list[Setti
     return out
 
 
-def observable_runs(state: State, tube: Tube, grains: Grains, settings: list[Setting], *, duration: float,
-                    settle: float, sample_interval: float, n_regions: int, n_blocks: int,
-                    **engine: float) -> dict[str, Observables | str]:
-    """The observables of a ``duration`` s run of each setting from ``state`` (the first ``settle`` s
-    dropped); a setting whose run blows up gets the guard's message instead."""
-    out: dict[str, Observables | str] = {}
+def observable_runs(states: list[State], tube: Tube, grains: Grains, settings: list[Setting], *,
+                    replica_dt: float, duration: float, settle: float, sample_interval: float,
+                    n_regions: int, n_blocks: int, **engine: float) -> dict[str, list[Observables] | str]:
+    """The observables of :func:`replicas` (dt, ``replica_dt``) runs of ``duration`` s of each
+    setting, run r from ``states[r]`` (the first ``settle`` s of each dropped); a setting one of
+    whose runs blows up gets the guard's message instead."""
+    out: dict[str, list[Observables] | str] = {}
     for s in settings:
+        n = replicas(s[1], replica_dt)
+        if n > len(states):
+            raise ValueError(f"{key(s)} needs {n} warm states, got {len(states)}")
         every = max(1, int(round(sample_interval / s[1])))
-        try:
-            tr = run(state, tube, grains, dt=s[1], n_steps=_steps(duration, s[1]), integrator=s[0],
-                     sample_every=every, **engine)
-        except BlowUpError as exc:
-            out[key(s)] = str(exc)
-            continue
-        use = tr.times - tr.times[0] >= settle - 1e-12
-        out[key(s)] = observables(tr.times[use], tr.positions[use], tr.velocities[use], tube,
-                                  n_regions=n_regions, n_blocks=n_blocks)
+        runs: list[Observables] = []
+        for state in states[:n]:
+            try:
+                tr = run(state, tube, grains, dt=s[1], n_steps=_steps(duration, s[1]), integrator=s[0],
+                         sample_every=every, **engine)
+            except BlowUpError as exc:
+                out[key(s)] = f"replica {len(runs)}: {exc}"
+                break
+            use = tr.times - tr.times[0] >= settle - 1e-12
+            runs.append(observables(tr.times[use], tr.positions[use], tr.velocities[use], tube,
+                                    n_regions=n_regions, n_blocks=n_blocks))
+        else:
+            out[key(s)] = runs
     return out
 
 
-def bias_table(settings: list[Setting], obs: dict[str, Observables], *, reference: Setting, min_samples: int,
-               order: dict[str, float], stat_scale: float) -> dict[str, object]:
-    """Fit every observable over the settings (:func:`fit_dt_bias`) and express each setting's
-    bias bound |bias| + 2 sigma in units of the statistical error of the scene's production run
-    (the reference run's error times ``stat_scale``)."""
-    names = {"mean_velocity": lambda o: (o.mean_velocity, o.mean_velocity_err)}
-    rhos = common_densities([obs[key(s)].curve for s in settings], min_samples)
-    for rho in rhos:
-        names[f"j(rho={rho:g})"] = lambda o, r=rho: at_density(o.curve, r)
-    fits, rows = {}, {key(s): {"integrator": s[0], "dt": s[1], "bias_over_stat": {}} for s in settings}
-    for name, get in names.items():
-        vals = [get(obs[key(s)]) for s in settings]
-        fit = fit_dt_bias([s[0] for s in settings], [s[1] for s in settings], [v for v, _ in vals],
-                          [e for _, e in vals], order)
-        stat = get(obs[key(reference)])[1] * stat_scale
-        fits[name] = {"limit": fit.limit, "limit_err": float(math.sqrt(fit.cov[0, 0])), "slope": fit.slope,
-                      "order": fit.order, "chi2_dof": fit.chi2_dof, "sigma_stat": stat}
+def _pooled_getters(rhos: np.ndarray) -> dict[str, Callable[[list[Observables]], tuple[list[float], list[float], list[float]]]]:
+    """Per observable: (values, errors, pooling weights) over a setting's replicas: equal weights for
+    the mean velocity (equal-length runs), the sample numbers for j(rho)."""
+    def velocity(runs: list[Observables]):
+        return [o.mean_velocity for o in runs], [o.mean_velocity_err for o in runs], [1.0] * len(runs)
+
+    def flux(rho: float):
+        def get(runs: list[Observables]):
+            v, e, n = zip(*(at_density(o.curve, rho) for o in runs))
+            return list(v), list(e), [float(x) for x in n]
+        return get
+
+    return {"mean_velocity": velocity, **{f"j(rho={r:g})": flux(float(r)) for r in rhos}}
+
+
+def bias_table(settings: list[Setting], obs: dict[str, list[Observables]], *, reference: Setting,
+               min_samples: int, order: dict[str, float], run_length: float,
+               production_length: float) -> dict[str, object]:
+    """Pool each setting's replicas (:func:`combine`), fit every observable over the settings
+    (:func:`fit_dt_bias`, each setting weighted by its own pooled error) and express each setting's
+    bias, and its bound |bias| + 2 sigma, in units of sigma_stat, the statistical error of the
+    scene's production run: the reference's pooled error times sqrt(its effective duration /
+    ``production_length``), the effective duration being (replicas) x ``run_length`` (s of steady
+    record per run; ``production_length`` that of the production run)."""
+    scale = {key(s): math.sqrt(len(obs[key(s)]) * run_length / production_length) for s in settings}
+    rhos = common_densities([[o.curve for o in obs[key(s)]] for s in settings], min_samples)
+    rows: dict[str, dict] = {key(s): {"integrator": s[0], "dt": s[1], "replicas": len(obs[key(s)]),
+                                      "effective_duration_s": len(obs[key(s)]) * run_length,
+                                      "stat_scale": scale[key(s)], "value": {}, "bias": {},
+                                      "bias_over_stat": {}} for s in settings}
+    fits = {}
+    for name, get in _pooled_getters(rhos).items():
+        raw = {key(s): get(obs[key(s)]) for s in settings}
+        pooled = {k: combine(v, e, w) for k, (v, e, w) in raw.items()}
+        fit = fit_dt_bias([s[0] for s in settings], [s[1] for s in settings],
+                          [pooled[key(s)][0] for s in settings], [pooled[key(s)][1] for s in settings], order)
+        stat = pooled[key(reference)][1] * scale[key(reference)]
+        chi2, dof = map(sum, zip(*(scatter_chi2(v, e, pooled[k][0]) for k, (v, e, _) in raw.items())))
+        per_run = [x * math.sqrt(run_length / production_length) for _, e, _ in raw.values() for x in e]
+        fits[name] = {"limit": fit.limit, "limit_err": fit.limit_err, "slope": fit.slope,
+                      "slope_err": fit.slope_err, "order": fit.order, "chi2_dof": fit.chi2_dof,
+                      "dof": len(settings) - 1 - len(fit.names), "sigma_stat": stat,
+                      # diagnostics: sigma_stat from every run, and the replicas' scatter against their errors
+                      "sigma_stat_all_runs": float(np.sqrt(np.mean(np.square(per_run)))),
+                      "replica_chi2_dof": chi2 / dof if dof else float("nan"), "replica_dof": dof}
         for s in settings:
+            k = key(s)
             b, e = fit.bias(s[0], s[1])
-            rows[key(s)]["bias_over_stat"][name] = (abs(b) + 2 * e) / stat
-            rows[key(s)].setdefault("bias", {})[name] = {"bias": b, "bias_err": e, "sigma_stat": stat}
+            rows[k]["value"][name] = {"value": pooled[k][0], "err": pooled[k][1]}
+            rows[k]["bias"][name] = {"bias": b, "bias_err": e, "sigma_stat": stat,
+                                     "point_over_stat": abs(b) / stat,
+                                     "own_sigma_stat": pooled[k][1] * scale[k]}
+            rows[k]["bias_over_stat"][name] = (abs(b) + 2 * e) / stat
     for r in rows.values():
-        r["worst"] = max(r["bias_over_stat"].values())
+        r["worst_observable"] = max(r["bias_over_stat"], key=r["bias_over_stat"].get)
+        r["worst"] = r["bias_over_stat"][r["worst_observable"]]
+        r["worst_point_observable"] = max(r["bias"], key=lambda n: r["bias"][n]["point_over_stat"])
+        r["worst_point_over_stat"] = r["bias"][r["worst_point_observable"]]["point_over_stat"]
     return {"fits": fits, "settings": rows, "compared_densities": rhos.tolist()}
