@@ -45,13 +45,28 @@ energy:                     # (b)
   duration: 0.012           # s sampled at every step (960 steps of the reference; 24 of dt = 5e-4)
 
 observables:                # (c)
-  duration: 30.0            # s per setting = the scene's production duration (md_run.yaml)
-  settle: 1.0               # s dropped at the start of each (relaxation to the new dt's steady level)
+  duration: 30.0            # s per run = the scene's production duration (md_run.yaml), so each run's
+                            # batch-means error is a direct sample of the scene's sigma_stat
+  replica_dt: 2.5e-5        # s: a setting has round(dt / replica_dt) >= 1 independent runs (verlet
+                            # 1.25e-5..2.5e-4: 1 1 2 4 6 8 10; gear5 2.5e-5..7.5e-5: 1 2 3), run r from the
+                            # warm state of seed scene.seed + r. Why: the fit's slope error sigma_C limits
+                            # the verdict, and the large-dt settings hold its lever arm and cost least
+                            # (CPU s per simulated s ~ 1/dt). Runs proportional to dt give every setting the
+                            # same number of steps (1.2e6, one 30 s run at 2.5e-5; the reference 1.25e-5 has
+                            # 2.4e6), so about equal CPU each: 38 runs, ~180 CPU s against 86 s for one run
+                            # per setting, sigma_C x 0.55 (x 0.40 at replica_dt = 1.25e-5 would cost ~320 s,
+                            # past the stage's 6 min budget). Not all on the largest dt (the optimum for a
+                            # straight line): every setting keeps weight, so chi2/dof still tests the line.
+                            # Independent seeds rather than one long run: the runs' scatter checks their
+                            # batch-means errors (replica_chi2_dof) and covers any slow mode a single run's
+                            # batch means would miss
+  settle: 1.0               # s dropped at the start of each run (relaxation to the new dt's steady level)
   n_regions: 15             # paper: 15 regions (conf/analysis/fields.yaml)
   sample_interval: 5.0e-3   # s (paper: every 5 ms; rounded to whole steps of each dt)
   n_blocks: 10              # batch means of ~2.9 s blocks >> the ~0.4 s coherence time of the pattern
-  min_samples: 1000         # densities of the flux curve compared: >= 1000 (time, region) samples in
-                            # every run (rho = 20..27 in the paper scene, the body of Fig. 2)
+  min_samples: 1000         # densities of the flux curve compared: >= 1000 (time, region) samples per
+                            # 30 s run (on average over a setting's runs) in every setting, and present in
+                            # every run (rho = 20..28 in the paper scene, the body of Fig. 2)
   reference_integrator: verlet
   reference_dt: 1.25e-5     # s, the smallest dt of the observable fit (a quarter of the paper's)
   bias_order: 1.0           # p of the fit O_0 + C dt^p, both integrators: the damping force of Eq. (1a)
@@ -77,12 +92,14 @@ recommendation:
 
 accuracy:
   note: >-
-    The accuracy a scene needs is its statistical error: the observable runs are as long as the
-    scene's production run (30 s), so sigma_stat is measured, not scaled. Biases far below it cannot
-    be measured directly (a difference of two 30 s runs has error 1.4 sigma_stat), so each observable is
-    fitted over all settings as O_0 + C dt^p (p = bias_order = 1, see there) and a setting passes when
-    its fitted |bias| + 2 sigma is below `fraction` sigma_stat.
-  wall_time: about 3 min on the shared 2-core machine (observables ~75 % of it)
+    The accuracy a scene needs is its statistical error: each observable run is as long as the
+    scene's production run (30 s); sigma_stat is the reference setting's pooled error times
+    sqrt(its number of runs), i.e. scaled from its effective duration to the production run's.
+    Biases far below it cannot be measured directly (a difference of two 30 s runs has error
+    1.4 sigma_stat), so each observable is fitted over all settings as O_0 + C dt^p (p = bias_order
+    = 1, see there), each setting weighted by its own pooled error, and a setting passes when its
+    fitted |bias| + 2 sigma is below `fraction` sigma_stat.
+  wall_time: about 3.5 min on the shared 2-core machine (observables ~85 % of it)
 
 out_dir: data/runs/md_speed_vs_error/${kw_run_name:${hydra:job.override_dirname}}
 figures_dir: ${out_dir}

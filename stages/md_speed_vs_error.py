@@ -12,11 +12,11 @@ from kinwave import atomic, md_accuracy as acc, md_accuracy_plots, stagekit
 from kinwave.md import Grains, State, Tube, initial_state, n_particles, run, steps_for
 
 
-def warmed(tube: Tube, grains: Grains, rho0: float, sc: DictConfig, duration: float) -> State:
-    """The scene's initial state flowed for ``duration`` s at its own dt and integrator, as a fresh
-    state (time 0, no integrator history) so every setting starts alike."""
+def warmed(tube: Tube, grains: Grains, rho0: float, sc: DictConfig, duration: float, seed: int) -> State:
+    """The scene's initial state for ``seed`` flowed for ``duration`` s at its own dt and
+    integrator, as a fresh state (time 0, no integrator history) so every setting starts alike."""
     s0 = initial_state(tube, grains, rho0, velocity_scale=sc.init.velocity_scale,
-                       rng=np.random.default_rng(sc.seed), jitter=sc.init.jitter)
+                       rng=np.random.default_rng(seed), jitter=sc.init.jitter)
     end = run(s0, tube, grains, dt=sc.dt, n_steps=steps_for(duration, sc.dt), integrator=sc.integrator,
               sample_every=steps_for(duration, sc.dt), keep=False, skin=sc.engine.skin,
               max_overlap=sc.engine.max_overlap).final
@@ -32,7 +32,8 @@ def safe_choice(rows: list[dict], state: State, tube: Tube, grains: Grains, cfg:
 
     r = acc.recommend(rows, fraction=cfg.recommendation.fraction, accept=survives)
     return None if r is None else {"key": r["key"], "integrator": r["integrator"], "dt": r["dt"],
-                                   "cost": r["cost"], "worst_bias_over_stat": r["worst"]}
+                                   "cost": r["cost"], "worst_bias_over_stat": r["worst"],
+                                   "worst_observable": r["worst_observable"]}
 
 
 @hydra.main(config_path="../conf", config_name="md_speed_vs_error", version_base="1.3")
@@ -40,7 +41,7 @@ def main(cfg: DictConfig) -> None:
     sc = cfg.scene
     tube, grains = Tube(**sc.tube), Grains(**sc.grains)
     engine = {"skin": sc.engine.skin, "max_overlap": sc.engine.max_overlap}
-    state = warmed(tube, grains, sc.rho0, sc, cfg.warmup.duration)
+    state = warmed(tube, grains, sc.rho0, sc, cfg.warmup.duration, sc.seed)
 
     stability = {i: acc.stability_limit(state, tube, grains, integrator=i, dts=list(cfg.dts[i]),
                                         duration=cfg.stability.duration, max_overlap=sc.engine.max_overlap)
@@ -70,17 +71,24 @@ def main(cfg: DictConfig) -> None:
     obs_ref = (o.reference_integrator, float(o.reference_dt))
     obs_settings = [obs_ref] + [s for s in settings if s != obs_ref
                                 and energy[acc.key(s)]["relative_error"] < o.asymptotic_energy_error]
-    runs = acc.observable_runs(state, tube, grains, obs_settings, duration=o.duration, settle=o.settle,
-                               sample_interval=o.sample_interval, n_regions=o.n_regions,
-                               n_blocks=o.n_blocks, **engine)
+    # replica r of every setting starts from the warm state of seed scene.seed + r (r = 0: `state`)
+    n_rep = max(acc.replicas(s[1], o.replica_dt) for s in obs_settings)
+    seeds = [int(sc.seed) + r for r in range(n_rep)]
+    states = [state] + [warmed(tube, grains, sc.rho0, sc, cfg.warmup.duration, q) for q in seeds[1:]]
+    runs = acc.observable_runs(states, tube, grains, obs_settings, replica_dt=o.replica_dt,
+                               duration=o.duration, settle=o.settle, sample_interval=o.sample_interval,
+                               n_regions=o.n_regions, n_blocks=o.n_blocks, **engine)
     blown = {k: v for k, v in runs.items() if isinstance(v, str)}
     if acc.key(obs_ref) in blown:
         raise RuntimeError(f"the observables' reference run blew up: {blown[acc.key(obs_ref)]}")
     fitted = [s for s in obs_settings if acc.key(s) not in blown]
-    stat_scale = float(np.sqrt((o.duration - o.settle) / (sc.duration - o.settle)))
     bias = acc.bias_table(fitted, {k: v for k, v in runs.items() if k not in blown}, reference=obs_ref,
                           min_samples=o.min_samples, order={i: o.bias_order for i in cfg.integrators},
-                          stat_scale=stat_scale)
+                          run_length=o.duration - o.settle, production_length=sc.duration - o.settle)
+    for k, r in bias["settings"].items():
+        r["seeds"] = seeds[: r["replicas"]]
+        r["run_duration_s"] = o.duration
+        r["verdict"] = acc.verdict(r, fraction=cfg.recommendation.fraction)
 
     def one(s: tuple[str, float]):
         n = steps_for(cfg.cost.duration, s[1])
@@ -101,16 +109,23 @@ def main(cfg: DictConfig) -> None:
                       "paper_scene": safe_choice(rows, state, tube, grains, cfg),
                       "sweep_scenes": {}}
     for rho0 in cfg.recommendation.sweep_rho0:
-        s_rho = warmed(tube, grains, rho0, sc, cfg.warmup.duration)
+        s_rho = warmed(tube, grains, rho0, sc, cfg.warmup.duration, sc.seed)
         recommendation["sweep_scenes"][f"rho0={rho0:g}"] = safe_choice(rows, s_rho, tube, grains, cfg)
     rec = recommendation["paper_scene"]
-    # The reference has the smallest bias bound of the fit by construction: if it is the choice,
-    # no cheaper setting could be shown accurate enough with this much data.
-    recommendation["resolution_limited"] = rec is not None and rec["key"] == acc.key(obs_ref)
+    # Resolution-limited: a cheaper setting than the choice fails only by its error bar (its point
+    # estimate of |bias| is below the fraction), so more data could still change the choice. (The
+    # reference has the smallest bias bound by construction; it is a genuine choice only when every
+    # cheaper setting is biased by its point estimate alone.)
+    unresolved = acc.unresolved_cheaper(rows, rec, fraction=cfg.recommendation.fraction)
+    recommendation["resolution_limited"] = bool(unresolved)
+    recommendation["unresolved_cheaper"] = unresolved
+    recommendation["is_reference"] = rec is not None and rec["key"] == acc.key(obs_ref)
     cur = acc.key((sc.integrator, float(sc.dt)))
     current = {"key": cur, "integrator": sc.integrator, "dt": float(sc.dt),
                "matches_recommendation": rec is not None and rec["key"] == cur,
                "accepted": cur in bias["settings"] and bias["settings"][cur]["worst"] < cfg.recommendation.fraction,
+               **({f: bias["settings"][cur][f] for f in ("verdict", "worst", "worst_observable", "worst_point_over_stat",
+                                                         "worst_point_observable")} if cur in bias["settings"] else {}),
                "cost": cost.get(cur, {}).get(cfg.cost.basis),
                "cost_over_recommended": (cost[cur][cfg.cost.basis] / rec["cost"]
                                          if rec is not None and cur in cost else None)}
@@ -123,8 +138,12 @@ def main(cfg: DictConfig) -> None:
         "divergence": divergence, "horizon_s": horizon, "amplification": t.amplification,
         "trajectory": traj, "trajectory_order": order,
         "energy": energy, "energy_order": energy_order,
-        "observables": {"runs": {k: (v if isinstance(v, str) else v.as_dict()) for k, v in runs.items()},
-                        "blown_up": blown, "stat_scale": stat_scale, "bias": bias,
+        "observables": {"runs": {k: (v if isinstance(v, str) else {"seeds": seeds[: len(v)],
+                                                                   "replicas": [x.as_dict() for x in v]})
+                                 for k, v in runs.items()},
+                        "replica_dt": o.replica_dt, "seeds": seeds,
+                        "stat_scale": bias["settings"][acc.key(obs_ref)]["stat_scale"],
+                        "blown_up": blown, "bias": bias,
                         "outside_asymptotic_range": sorted(
                             k for k, r in energy.items()
                             if k != "reference" and r["relative_error"] >= o.asymptotic_energy_error)},

@@ -11,8 +11,10 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-# The paper scene, but short: 2 s observable runs, few dts, one cost repeat, no sweep scenes.
+# The paper scene, but short: 2 s observable runs, few dts (verlet 1e-4 gets 2 runs), one cost
+# repeat, no sweep scenes.
 REDUCED = ["dts.verlet=[5e-5,1e-4,6e-4]", "dts.gear5=[5e-5,1e-4]", "observables.duration=2.0",
+           "observables.replica_dt=5e-5",
            "scene.duration=2.0", "observables.settle=0.5", "observables.min_samples=50",
            "cost.repeats=1", "cost.duration=0.05", "recommendation.sweep_rho0=[]", "stability.duration=0.2",
            "trajectory.divergence_duration=0.25", "energy.duration=0.004", "warmup.duration=0.5"]
@@ -36,6 +38,13 @@ def test_reduced_stage_outputs_and_a_recommendation_derived_from_them(tmp_path: 
     assert r["horizon_s"] == math.log(2.0) / r["divergence"]["rate_per_s"]
 
     rows = r["observables"]["bias"]["settings"]
+    # runs in proportion to dt, run k of every setting from the warm state of seed k
+    assert rows["verlet@0.0001"]["replicas"] == 2 and rows["verlet@0.0001"]["seeds"] == [0, 1]
+    assert rows["verlet@1.25e-05"]["replicas"] == 1 and rows["verlet@5e-05"]["replicas"] == 1
+    assert len(r["observables"]["runs"]["verlet@0.0001"]["replicas"]) == 2
+    assert rows["verlet@0.0001"]["effective_duration_s"] == 2 * (2.0 - 0.5)
+    fit = r["observables"]["bias"]["fits"]["mean_velocity"]
+    assert set(fit["slope_err"]) == {"verlet", "gear5"} and fit["replica_dof"] >= 1
     basis = r["cost_basis"]
     accepted = {k: r["cost"][k][basis] for k, row in rows.items() if row["worst"] < r["recommendation"]["fraction"]}
     rec = r["recommendation"]["paper_scene"]
@@ -45,5 +54,10 @@ def test_reduced_stage_outputs_and_a_recommendation_derived_from_them(tmp_path: 
         assert rec is not None and r["cost"][rec["key"]][basis] == min(accepted.values())
     else:
         assert rec is None
+    # resolution-limited exactly when a cheaper setting than the choice fails only by its error bar
+    unresolved = [k for k, row in rows.items() if row["verdict"] == "unresolved"
+                  and (rec is None or r["cost"][k][basis] < rec["cost"])]
+    assert sorted(r["recommendation"]["unresolved_cheaper"]) == sorted(unresolved)
+    assert r["recommendation"]["resolution_limited"] == bool(unresolved)
     cur = r["current_config"]
     assert cur["key"] == "verlet@5e-05" and cur["matches_recommendation"] == (rec is not None and rec["key"] == cur["key"])

@@ -18,7 +18,8 @@ _MEASURES = (("trajectory", [("rms_deviation_over_radius", "-", "")], "(a) traje
              ("energy", [("relative_error", "-", " balance residual"),
                          ("dissipation_error", "--", " dissipation vs reference")],
               "(b) energy: residual and dissipation error / dissipated energy"),
-             ("observables", [("worst", "-", "")], "(c) observable bias bound / statistical error"))
+             ("observables", [("worst", "-", "")],
+              "(c) observable bias bound / statistical error (labels: dt x runs of 30 s)"))
 _STYLE = {"verlet": ("tab:blue", "o"), "gear5": ("tab:red", "s")}
 
 
@@ -35,15 +36,16 @@ def pareto(result: dict, path: str | Path) -> Path:
         field = lines[0][0]
         for integ, (colour, marker) in _STYLE.items():
             for name, style, suffix in lines:
-                pts = sorted((cost[k], r[name], r["dt"]) for k, r in rows.items()
+                pts = sorted((cost[k], r[name], r["dt"], r.get("replicas")) for k, r in rows.items()
                              if isinstance(r, dict) and r.get("integrator") == integ and k in cost)
                 if not pts:
                     continue
-                xs, ys, _ = zip(*pts)
+                xs, ys, _, _ = zip(*pts)
                 ax.loglog(xs, ys, marker=marker, color=colour, ls=style, label=integ + suffix)
                 if name == field:
-                    for x, y, dt in pts:
-                        ax.annotate(f"{dt:.3g}", (x, y), fontsize=6, xytext=(3, 3), textcoords="offset points")
+                    for x, y, dt, n in pts:
+                        ax.annotate(f"{dt:.3g}" + (f" x{n}" if n else ""), (x, y), fontsize=6, xytext=(3, 3),
+                                    textcoords="offset points")
         for k, style in ((rec["key"] if rec else None, dict(s=160, facecolors="none", edgecolors="k",
                                                             label="recommended")),
                          (cur, dict(s=120, marker="*", color="gold", edgecolors="k", label="conf/md_run.yaml"))):
