@@ -120,6 +120,8 @@ def main(cfg: DictConfig) -> None:
     recommendation["resolution_limited"] = bool(unresolved)
     recommendation["unresolved_cheaper"] = unresolved
     recommendation["is_reference"] = rec is not None and rec["key"] == acc.key(obs_ref)
+    # Diagnostic, not part of the rule: the largest |z| of a dt^2 term added to each integrator's line
+    recommendation["line_check"] = bias["line_check_worst"]
     cur = acc.key((sc.integrator, float(sc.dt)))
     current = {"key": cur, "integrator": sc.integrator, "dt": float(sc.dt),
                "matches_recommendation": rec is not None and rec["key"] == cur,

@@ -251,3 +251,21 @@ def test_verdict_and_unresolved_cheaper_settings() -> None:
     assert acc.unresolved_cheaper(rows, rows[0], fraction=0.5) == ["c", "a"]
     assert acc.unresolved_cheaper(rows, rows[1], fraction=0.5) == ["c"]
     assert acc.unresolved_cheaper(rows, None, fraction=0.5) == ["c", "a"]
+
+
+def test_line_check_finds_a_dt_squared_term_and_leaves_a_line_alone() -> None:
+    names = ["verlet"] * 5 + ["gear5"] * 3
+    dts = [1e-5, 2e-5, 4e-5, 8e-5, 1.6e-4, 2e-5, 4e-5, 6e-5]
+    order = {"verlet": 1.0, "gear5": 1.0}
+    # exact O_0 + C dt + D dt^2 for verlet, a line for gear5: D and C recovered, chi2 = 0
+    curved = [-13.0 - 3000.0 * d + (2.0e7 * d * d if n == "verlet" else 0.0) for n, d in zip(names, dts)]
+    c = acc.line_check(names, dts, curved, [0.1] * 8, order, "verlet")
+    assert c["D"] == pytest.approx(2.0e7, rel=1e-6) and c["slope"] == pytest.approx(-3000.0, rel=1e-6)
+    assert c["z"] > 0 and c["chi2_dof"] == pytest.approx(0.0, abs=1e-12)
+    # D's error: that of the extended linear model, sqrt of the inverse normal matrix
+    x = np.array([[1.0, d if n == "verlet" else 0.0, d if n == "gear5" else 0.0, d * d if n == "verlet" else 0.0]
+                  for n, d in zip(names, dts)])
+    assert c["D_err"] == pytest.approx(0.1 * np.sqrt(np.linalg.inv(x.T @ x)[3, 3]), rel=1e-9)
+    # a straight line: no curvature
+    line = [-13.0 - 3000.0 * d for d in dts]
+    assert acc.line_check(names, dts, line, [0.1] * 8, order, "verlet")["D"] == pytest.approx(0.0, abs=1e-3)

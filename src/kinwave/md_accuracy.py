@@ -291,29 +291,56 @@ class BiasFit:
         return {n: float(math.sqrt(self.cov[1 + i, 1 + i])) for i, n in enumerate(self.names)}
 
 
+def _design(integrators: list[str], dts: list[float], values: list[float], errors: list[float],
+            order: dict[str, float], extra: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
+    names = sorted(set(integrators))
+    y, e = np.asarray(values, dtype=np.float64), np.asarray(errors, dtype=np.float64)
+    if len(y) < len(names) + 2 + extra:
+        raise ValueError(f"fit_dt_bias needs >= {len(names) + 2 + extra} settings, got {len(y)}")
+    if not np.all(e > 0):
+        raise ValueError("fit_dt_bias needs errors > 0")
+    design = np.zeros((len(y), 1 + len(names) + extra))
+    design[:, 0] = 1.0
+    for r, (name, dt) in enumerate(zip(integrators, dts)):
+        design[r, 1 + names.index(name)] = dt ** order[name]
+    return design, y, e, names
+
+
+def _wls(design: np.ndarray, y: np.ndarray, e: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """Weighted least squares: coefficients, covariance (scaled by chi2/dof when > 1), chi2/dof."""
+    w = design / e[:, None]
+    coef, *_ = np.linalg.lstsq(w, y / e, rcond=None)
+    cov = np.linalg.inv(w.T @ w)
+    chi2_dof = float(np.sum((w @ coef - y / e) ** 2)) / (len(y) - design.shape[1])
+    return coef, cov * max(1.0, chi2_dof), chi2_dof
+
+
 def fit_dt_bias(integrators: list[str], dts: list[float], values: list[float], errors: list[float],
                 order: dict[str, float]) -> BiasFit:
     """Joint fit of one observable over all settings: a common dt -> 0 limit (both integrators
     solve the same equations) and a slope per integrator for the given orders. The covariance is
     scaled by chi2/dof when that exceeds 1."""
-    names = sorted(set(integrators))
-    y, e = np.asarray(values, dtype=np.float64), np.asarray(errors, dtype=np.float64)
-    if len(y) < len(names) + 2:
-        raise ValueError(f"fit_dt_bias needs >= {len(names) + 2} settings, got {len(y)}")
-    if not np.all(e > 0):
-        raise ValueError("fit_dt_bias needs errors > 0")
-    design = np.zeros((len(y), 1 + len(names)))
-    design[:, 0] = 1.0
-    for r, (name, dt) in enumerate(zip(integrators, dts)):
-        design[r, 1 + names.index(name)] = dt ** order[name]
-    w = design / e[:, None]
-    coef, *_ = np.linalg.lstsq(w, y / e, rcond=None)
-    cov = np.linalg.inv(w.T @ w)
-    dof = len(y) - design.shape[1]
-    chi2_dof = float(np.sum((w @ coef - y / e) ** 2)) / dof
-    cov = cov * max(1.0, chi2_dof)
+    design, y, e, names = _design(integrators, dts, values, errors, order, 0)
+    coef, cov, chi2_dof = _wls(design, y, e)
     return BiasFit(float(coef[0]), {n: float(coef[1 + i]) for i, n in enumerate(names)},
                    dict(order), cov, names, chi2_dof)
+
+
+def line_check(integrators: list[str], dts: list[float], values: list[float], errors: list[float],
+               order: dict[str, float], integrator: str) -> dict[str, float]:
+    """The fit of :func:`fit_dt_bias` with one more term D dt^(2 p) for ``integrator``: D, its
+    error, z = D / error (|z| >~ 2: the data question the straight line over the fitted range), the
+    chi2/dof, and that integrator's slope C under this model (what the straight line's C becomes
+    if the curvature is real). A diagnostic: the recommendation uses the straight line."""
+    design, y, e, names = _design(integrators, dts, values, errors, order, 1)
+    for r, (name, dt) in enumerate(zip(integrators, dts)):
+        if name == integrator:
+            design[r, -1] = dt ** (2 * order[name])
+    coef, cov, chi2_dof = _wls(design, y, e)
+    k = 1 + names.index(integrator)
+    return {"integrator": integrator, "D": float(coef[-1]), "D_err": float(math.sqrt(cov[-1, -1])),
+            "z": float(coef[-1] / math.sqrt(cov[-1, -1])), "chi2_dof": chi2_dof,
+            "slope": float(coef[k]), "slope_err": float(math.sqrt(cov[k, k]))}
 
 
 def common_densities(runs: list[list[kflux.FluxCurve]], min_samples: int) -> np.ndarray:
@@ -567,6 +594,11 @@ def bias_table(settings: list[Setting], obs: dict[str, list[Observables]], *, re
         fit = fit_dt_bias([s[0] for s in settings], [s[1] for s in settings],
                           [pooled[key(s)][0] for s in settings], [pooled[key(s)][1] for s in settings], order)
         stat = pooled[key(reference)][1] * scale[key(reference)]
+        lines = {i: line_check([s[0] for s in settings], [s[1] for s in settings],
+                               [pooled[key(s)][0] for s in settings], [pooled[key(s)][1] for s in settings],
+                               order, i)
+                 for i in fit.names
+                 if sum(s[0] == i for s in settings) >= 3 and len(settings) >= len(fit.names) + 3}
         chi2, dof = map(sum, zip(*(scatter_chi2(v, e, pooled[k][0]) for k, (v, e, _) in raw.items())))
         per_run = [x * math.sqrt(run_length / production_length) for _, e, _ in raw.values() for x in e]
         fits[name] = {"limit": fit.limit, "limit_err": fit.limit_err, "slope": fit.slope,
@@ -574,7 +606,8 @@ def bias_table(settings: list[Setting], obs: dict[str, list[Observables]], *, re
                       "dof": len(settings) - 1 - len(fit.names), "sigma_stat": stat,
                       # diagnostics: sigma_stat from every run, and the replicas' scatter against their errors
                       "sigma_stat_all_runs": float(np.sqrt(np.mean(np.square(per_run)))),
-                      "replica_chi2_dof": chi2 / dof if dof else float("nan"), "replica_dof": dof}
+                      "replica_chi2_dof": chi2 / dof if dof else float("nan"), "replica_dof": dof,
+                      "line_check": lines}
         for s in settings:
             k = key(s)
             b, e = fit.bias(s[0], s[1])
@@ -588,4 +621,9 @@ def bias_table(settings: list[Setting], obs: dict[str, list[Observables]], *, re
         r["worst"] = r["bias_over_stat"][r["worst_observable"]]
         r["worst_point_observable"] = max(r["bias"], key=lambda n: r["bias"][n]["point_over_stat"])
         r["worst_point_over_stat"] = r["bias"][r["worst_point_observable"]]["point_over_stat"]
-    return {"fits": fits, "settings": rows, "compared_densities": rhos.tolist()}
+    checks = [(n, c) for n, f in fits.items() for c in f["line_check"].values()]
+    worst_line = {i: max(((n, c) for n, c in checks if c["integrator"] == i), key=lambda x: abs(x[1]["z"]))
+                  for i in {c["integrator"] for _, c in checks}}
+    return {"fits": fits, "settings": rows, "compared_densities": rhos.tolist(),
+            "line_check_worst": {i: {"observable": n, "z": c["z"], "chi2_dof": c["chi2_dof"]}
+                                 for i, (n, c) in sorted(worst_line.items())}}

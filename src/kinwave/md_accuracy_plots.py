@@ -18,8 +18,7 @@ _MEASURES = (("trajectory", [("rms_deviation_over_radius", "-", "")], "(a) traje
              ("energy", [("relative_error", "-", " balance residual"),
                          ("dissipation_error", "--", " dissipation vs reference")],
               "(b) energy: residual and dissipation error / dissipated energy"),
-             ("observables", [("worst", "-", "")],
-              "(c) observable bias bound / statistical error (labels: dt x runs of 30 s)"))
+             ("observables", [("worst", "-", "")], "(c) observable bias bound / statistical error"))
 _STYLE = {"verlet": ("tab:blue", "o"), "gear5": ("tab:red", "s")}
 
 
@@ -61,6 +60,6 @@ def pareto(result: dict, path: str | Path) -> Path:
         ax.legend(fontsize=7)
     fig.suptitle(f"MD speed against error, paper scene (rho0 = {result['scene']['rho0']:g}, "
                  f"W = {result['scene']['W']:g}, L = {result['scene']['L']:g}, N = {result['scene']['N']}); "
-                 "labels: dt (s)", fontsize=10)
+                 "labels: dt (s); in (c) dt x the number of independent runs", fontsize=10)
     fig.tight_layout()
     return atomic.save_figure(fig, path)
