@@ -52,14 +52,19 @@ observables:                # (c)
                             # warm state of seed scene.seed + r. Why: the fit's slope error sigma_C limits
                             # the verdict, and the large-dt settings hold its lever arm and cost least
                             # (CPU s per simulated s ~ 1/dt). Runs proportional to dt give every setting the
-                            # same number of steps (1.2e6, one 30 s run at 2.5e-5; the reference 1.25e-5 has
-                            # 2.4e6), so about equal CPU each: 38 runs, ~180 CPU s against 86 s for one run
-                            # per setting, sigma_C x 0.55 (x 0.40 at replica_dt = 1.25e-5 would cost ~320 s,
-                            # past the stage's 6 min budget). Not all on the largest dt (the optimum for a
-                            # straight line): every setting keeps weight, so chi2/dof still tests the line.
+                            # same number of steps (1.2e6, one 30 s run at 2.5e-5), so about equal CPU each
+                            # (x 0.40 in sigma_C at replica_dt = 1.25e-5 would cost ~320 CPU s, past the
+                            # stage's 6 min budget). Not all on the largest dt (the optimum for a straight
+                            # line): every setting keeps weight, so chi2/dof and line_check test the line.
                             # Independent seeds rather than one long run: the runs' scatter checks their
                             # batch-means errors (replica_chi2_dof) and covers any slow mode a single run's
                             # batch means would miss
+  reference_runs: 4         # runs of the reference at least (seeds scene.seed + 0..3). It anchors the small-dt
+                            # end of every fit and sigma_stat is its error: from one run (10 batch means)
+                            # sigma_stat is uncertain by 1/sqrt(2 x 9) = 24 %, from 4 by 12 %; with a single
+                            # reference run (the first design) it came out 0.168 cm/s against 0.214 from all
+                            # 38 runs and its value sat +1.6 sigma off the line. 3 more runs cost ~70 CPU s:
+                            # 41 runs, ~245 CPU s in all against 86 s for one run per setting
   settle: 1.0               # s dropped at the start of each run (relaxation to the new dt's steady level)
   n_regions: 15             # paper: 15 regions (conf/analysis/fields.yaml)
   sample_interval: 5.0e-3   # s (paper: every 5 ms; rounded to whole steps of each dt)
@@ -94,12 +99,12 @@ accuracy:
   note: >-
     The accuracy a scene needs is its statistical error: each observable run is as long as the
     scene's production run (30 s); sigma_stat is the reference setting's pooled error times
-    sqrt(its number of runs), i.e. scaled from its effective duration to the production run's.
+    sqrt(its number of runs, 4), i.e. scaled from its effective duration to the production run's.
     Biases far below it cannot be measured directly (a difference of two 30 s runs has error
     1.4 sigma_stat), so each observable is fitted over all settings as O_0 + C dt^p (p = bias_order
     = 1, see there), each setting weighted by its own pooled error, and a setting passes when its
     fitted |bias| + 2 sigma is below `fraction` sigma_stat.
-  wall_time: about 3.5 min on the shared 2-core machine (observables ~85 % of it)
+  wall_time: WALL on the shared 2-core machine (observables ~85 % of it)
 
 out_dir: data/runs/md_speed_vs_error/${kw_run_name:${hydra:job.override_dirname}}
 figures_dir: ${out_dir}

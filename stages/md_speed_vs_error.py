@@ -71,11 +71,12 @@ def main(cfg: DictConfig) -> None:
     obs_ref = (o.reference_integrator, float(o.reference_dt))
     obs_settings = [obs_ref] + [s for s in settings if s != obs_ref
                                 and energy[acc.key(s)]["relative_error"] < o.asymptotic_energy_error]
-    # replica r of every setting starts from the warm state of seed scene.seed + r (r = 0: `state`)
-    n_rep = max(acc.replicas(s[1], o.replica_dt) for s in obs_settings)
-    seeds = [int(sc.seed) + r for r in range(n_rep)]
+    # run r of every setting starts from the warm state of seed scene.seed + r (r = 0: `state`)
+    counts = {acc.key(s): acc.replicas(s[1], o.replica_dt) for s in obs_settings}
+    counts[acc.key(obs_ref)] = max(counts[acc.key(obs_ref)], o.reference_runs)
+    seeds = [int(sc.seed) + r for r in range(max(counts.values()))]
     states = [state] + [warmed(tube, grains, sc.rho0, sc, cfg.warmup.duration, q) for q in seeds[1:]]
-    runs = acc.observable_runs(states, tube, grains, obs_settings, replica_dt=o.replica_dt,
+    runs = acc.observable_runs(states, tube, grains, obs_settings, counts=counts,
                                duration=o.duration, settle=o.settle, sample_interval=o.sample_interval,
                                n_regions=o.n_regions, n_blocks=o.n_blocks, **engine)
     blown = {k: v for k, v in runs.items() if isinstance(v, str)}

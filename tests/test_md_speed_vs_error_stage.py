@@ -11,10 +11,10 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-# The paper scene, but short: 2 s observable runs, few dts (verlet 1e-4 gets 2 runs), one cost
-# repeat, no sweep scenes.
+# The paper scene, but short: 2 s observable runs, few dts (verlet 1e-4 and the reference get 2
+# runs), one cost repeat, no sweep scenes.
 REDUCED = ["dts.verlet=[5e-5,1e-4,6e-4]", "dts.gear5=[5e-5,1e-4]", "observables.duration=2.0",
-           "observables.replica_dt=5e-5",
+           "observables.replica_dt=5e-5", "observables.reference_runs=2",
            "scene.duration=2.0", "observables.settle=0.5", "observables.min_samples=50",
            "cost.repeats=1", "cost.duration=0.05", "recommendation.sweep_rho0=[]", "stability.duration=0.2",
            "trajectory.divergence_duration=0.25", "energy.duration=0.004", "warmup.duration=0.5"]
@@ -40,7 +40,7 @@ def test_reduced_stage_outputs_and_a_recommendation_derived_from_them(tmp_path: 
     rows = r["observables"]["bias"]["settings"]
     # runs in proportion to dt, run k of every setting from the warm state of seed k
     assert rows["verlet@0.0001"]["replicas"] == 2 and rows["verlet@0.0001"]["seeds"] == [0, 1]
-    assert rows["verlet@1.25e-05"]["replicas"] == 1 and rows["verlet@5e-05"]["replicas"] == 1
+    assert rows["verlet@1.25e-05"]["replicas"] == 2 and rows["verlet@5e-05"]["replicas"] == 1
     assert len(r["observables"]["runs"]["verlet@0.0001"]["replicas"]) == 2
     assert rows["verlet@0.0001"]["effective_duration_s"] == 2 * (2.0 - 0.5)
     fit = r["observables"]["bias"]["fits"]["mean_velocity"]

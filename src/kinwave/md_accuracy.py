@@ -530,14 +530,14 @@ def energy_errors(state: State, tube: Tube, grains: Grains, settings: list[Setti
 
 
 def observable_runs(states: list[State], tube: Tube, grains: Grains, settings: list[Setting], *,
-                    replica_dt: float, duration: float, settle: float, sample_interval: float,
+                    counts: dict[str, int], duration: float, settle: float, sample_interval: float,
                     n_regions: int, n_blocks: int, **engine: float) -> dict[str, list[Observables] | str]:
-    """The observables of :func:`replicas` (dt, ``replica_dt``) runs of ``duration`` s of each
-    setting, run r from ``states[r]`` (the first ``settle`` s of each dropped); a setting one of
-    whose runs blows up gets the guard's message instead."""
+    """The observables of ``counts[key(s)]`` runs of ``duration`` s of each setting s, run r from
+    ``states[r]`` (the first ``settle`` s of each dropped); a setting one of whose runs blows up
+    gets the guard's message instead."""
     out: dict[str, list[Observables] | str] = {}
     for s in settings:
-        n = replicas(s[1], replica_dt)
+        n = counts[key(s)]
         if n > len(states):
             raise ValueError(f"{key(s)} needs {n} warm states, got {len(states)}")
         every = max(1, int(round(sample_interval / s[1])))
