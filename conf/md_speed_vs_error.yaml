@@ -48,8 +48,9 @@ observables:                # (c)
   duration: 30.0            # s per run = the scene's production duration (md_run.yaml), so each run's
                             # batch-means error is a direct sample of the scene's sigma_stat
   replica_dt: 2.5e-5        # s: a setting has round(dt / replica_dt) >= 1 independent runs (verlet
-                            # 1.25e-5..2.5e-4: 1 1 2 4 6 8 10; gear5 2.5e-5..7.5e-5: 1 2 3), run r from the
-                            # warm state of seed scene.seed + r. Why: the fit's slope error sigma_C limits
+                            # 1.25e-5..2.5e-4: 1 1 2 4 6 8 10, the reference raised by reference_runs; gear5
+                            # 2.5e-5..7.5e-5: 1 2 3), run r from the warm state of seed scene.seed + r.
+                            # Why: the fit's slope error sigma_C limits
                             # the verdict, and the large-dt settings hold its lever arm and cost least
                             # (CPU s per simulated s ~ 1/dt). Runs proportional to dt give every setting the
                             # same number of steps (1.2e6, one 30 s run at 2.5e-5), so about equal CPU each
@@ -64,7 +65,7 @@ observables:                # (c)
                             # sigma_stat is uncertain by 1/sqrt(2 x 9) = 24 %, from 4 by 12 %; with a single
                             # reference run (the first design) it came out 0.168 cm/s against 0.214 from all
                             # 38 runs and its value sat +1.6 sigma off the line. 3 more runs cost ~70 CPU s:
-                            # 41 runs, ~245 CPU s in all against 86 s for one run per setting
+                            # 41 runs, ~240 CPU s in all against 86 s for one run per setting
   settle: 1.0               # s dropped at the start of each run (relaxation to the new dt's steady level)
   n_regions: 15             # paper: 15 regions (conf/analysis/fields.yaml)
   sample_interval: 5.0e-3   # s (paper: every 5 ms; rounded to whole steps of each dt)
@@ -104,7 +105,7 @@ accuracy:
     1.4 sigma_stat), so each observable is fitted over all settings as O_0 + C dt^p (p = bias_order
     = 1, see there), each setting weighted by its own pooled error, and a setting passes when its
     fitted |bias| + 2 sigma is below `fraction` sigma_stat.
-  wall_time: WALL on the shared 2-core machine (observables ~85 % of it)
+  wall_time: about 4.5 min on the shared 2-core machine (observables ~85 % of it)
 
 out_dir: data/runs/md_speed_vs_error/${kw_run_name:${hydra:job.override_dirname}}
 figures_dir: ${out_dir}
