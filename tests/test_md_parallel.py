@@ -71,3 +71,29 @@ def test_half_list_kernel_agrees_with_the_full_list_kernel(seed: int) -> None:
     # Each pair computed once (half) or twice (full), summed in different orders: agreement to a
     # few ulp of the largest acceleration.
     np.testing.assert_allclose(half, full, rtol=0, atol=1e-13 * np.abs(full).max())
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_small_and_large_tube_paths_of_the_serial_kernel_give_the_same_bits(seed: int,
+                                                                            monkeypatch: pytest.MonkeyPatch) -> None:
+    """The branch per pair (tubes below PREDICTABLE_BELOW discs) and the compaction (above) are two
+    loops over the same sums in the same order. The compiled kernel has the threshold built in, so
+    both paths run as Python (calling the same compiled force law): they must give the same bits,
+    and the compiled kernel the same to round-off (the compiler may fuse multiply-adds)."""
+    from kinwave.md import forces
+
+    x, v, off, idx, p = _compressed_tube(seed, half=True)
+    n = len(x)
+    compiled = np.zeros((n, 2))
+    most = accelerations_half_csr(x, v, off, idx, *half_work_arrays(off, n, 1, off[-1]), p, compiled)
+    assert n < forces.PREDICTABLE_BELOW  # this tube takes the branch path when compiled
+    for threshold in (0, n + 1):  # the compaction path, then the branch path
+        monkeypatch.setattr(forces, "PREDICTABLE_BELOW", threshold)
+        acc = np.zeros((n, 2))
+        work_i, work_f = half_work_arrays(off, n, 1, off[-1])
+        assert forces.accelerations_half_csr.py_func(x, v, off, idx, work_i, work_f, p, acc) == most
+        np.testing.assert_allclose(acc, compiled, rtol=0, atol=1e-13 * np.abs(compiled).max())
+        if threshold == 0:
+            first = acc
+        else:
+            np.testing.assert_array_equal(acc, first)

@@ -47,6 +47,10 @@ def force_params(width: float, length: float, gravity: float, radius: float, mas
 # uninterrupted one bit for bit.
 FASTMATH = {"contract", "arcp", "nsz"}
 
+# Below this many discs the serial kernel tests each listed pair with a branch instead of
+# compacting the contacts first (kinwave.md.forces.accelerations_half_csr; the same bits either way).
+PREDICTABLE_BELOW = 2000
+
 
 @numba.njit(cache=True, fastmath=FASTMATH)
 def pair_force(dx: float, dy: float, dvx: float, dvy: float, delta: float, r: float,
@@ -219,9 +223,12 @@ def accelerations_half_csr(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: n
     Three passes, none with a branch on the data but the walls': (1) the pairs of the list in order,
     those in contact compacted into touch_i/touch_j (:func:`compact_touching`); (2) their forces,
     summed into ``sums[i, :2]`` for the first disc and, with minus sign, into ``sums[j, 2:]``;
-    (3) per disc, the walls, the two sums and gravity (:func:`finish_disc`). A loop over discs and
+    (3) per disc, the walls, the two sums and gravity (:func:`finish_discs`). A loop over discs and
     their neighbours with "skip if not touching" is a coin toss per pair in a dense flow:
     mispredicted, it made that loop up to 1.5x slower on large or freshly started tubes (docs/md.md).
+    Below ``PREDICTABLE_BELOW`` discs the processor's branch predictor learns the whole tube's
+    contact pattern, and that loop (passes 1 and 2 in one, the same sums in the same order) is
+    ~10 % faster than the compaction (kernel alone, N = 375; equal at N = 3,750).
 
     The sums stay independent of when the list was built: disc i gets the forces of the pairs
     (h, i), h < i, in increasing h, then of its own pairs (i, j) in increasing j plus the walls;
@@ -232,11 +239,24 @@ def accelerations_half_csr(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: n
     owner, touch_i, touch_j, _ = work_i
     sums = work_f[0]
     n = x.shape[0]
-    d = 2.0 * p[P_A]
-    end = compact_touching(x, owner, idx, 0, off[n], p[P_L], d * d, touch_i, touch_j)
-    L, me = p[P_L], 0.5 * p[P_M]
+    L, d, me = p[P_L], 2.0 * p[P_A], 0.5 * p[P_M]
     kn, gn, gs = p[P_KN], p[P_GN], p[P_GS]
     most = 0.0
+    if n < PREDICTABLE_BELOW:  # the branch predictor learns a small tube's contacts: skip branches
+        for i in range(n):
+            for k in range(off[i], off[i + 1]):
+                j = idx[k]
+                px, py, delta = contact(x[i, 0] - x[j, 0], x[i, 1] - x[j, 1], v[i, 0] - v[j, 0],
+                                        v[i, 1] - v[j, 1], L, d, kn, gn, gs, me)
+                if delta <= 0.0:
+                    continue
+                sums[i, 0] += px
+                sums[i, 1] += py
+                sums[j, 2] -= px
+                sums[j, 3] -= py
+                most = max(most, delta)
+        return max(most, finish_discs(0, n, x, v, sums, p, acc))
+    end = compact_touching(x, owner, idx, 0, off[n], L, d * d, touch_i, touch_j)
     for t in range(end):
         i = touch_i[t]
         j = touch_j[t]
