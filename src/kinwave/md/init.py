@@ -14,7 +14,7 @@ import math
 import numba
 import numpy as np
 
-from kinwave.md.neighbours import build, capacity, min_image
+from kinwave.md.neighbours import build, capacity, min_image, wrap_y
 from kinwave.md.params import Grains, Tube, lattices, max_density, validate
 from kinwave.md.state import State
 
@@ -77,12 +77,7 @@ def _jiggle(pos, moves, nbr, nn, radius, width, length):
     for i in range(pos.shape[0]):
         x = pos[i, 0] + moves[i, 0]
         y = pos[i, 1] + moves[i, 1]
-        if y >= length:
-            y -= length
-        elif y < 0.0:
-            y += length
-            if y >= length:
-                y = 0.0
+        y = wrap_y(y, length)
         ok = radius <= x <= width - radius
         for k in range(nn[i]):
             j = nbr[i, k]

@@ -29,22 +29,11 @@ import math
 import numba
 
 from kinwave.md.forces import P_L, accelerations_half_csr, overlaps_half_csr
-from kinwave.md.neighbours import build_csr, mean_displacement, min_image, moved_too_far, owners
+from kinwave.md.neighbours import build_csr, mean_displacement, min_image, moved_too_far, owners, wrap_y
 
 INTEGRATORS = ("verlet", "gear5")
 
 ERR_NONFINITE, ERR_OVERLAP, ERR_NEIGHBOURS = 1, 2, 3  # err[0]; 0 while all is well
-
-
-@numba.njit(cache=True, inline="always")
-def _wrap(y, length):
-    if y >= length:
-        y -= length
-    elif y < 0.0:
-        y += length
-        if y >= length:  # a tiny negative y rounds to L
-            y = 0.0
-    return y
 
 
 @numba.njit(cache=True)
@@ -145,7 +134,7 @@ def verlet_steps(x, v, hist, vpred, n_steps, dt, p, cutoff, half_skin, max_overl
                 v[i, c] = vh
                 x[i, c] += dt * vh
                 vpred[i, c] = vh + hdt * acc[i, c]
-            x[i, 1] = _wrap(x[i, 1], length)
+            x[i, 1] = wrap_y(x[i, 1], length)
             ddx = x[i, 0] - xref[i, 0]
             ddy = min_image(x[i, 1] - xref[i, 1], length)
             sum_dx += ddx
@@ -198,7 +187,7 @@ def gear5_steps(x, v, hist, vpred, acc, n_steps, dt, p, cutoff, half_skin, max_o
                 hist[0, i, c] = r2 + 3.0 * r3 + 6.0 * r4 + 10.0 * r5
                 hist[1, i, c] = r3 + 4.0 * r4 + 10.0 * r5
                 hist[2, i, c] = r4 + 5.0 * r5
-            x[i, 1] = _wrap(x[i, 1], length)
+            x[i, 1] = wrap_y(x[i, 1], length)
             ddx = x[i, 0] - xref[i, 0]
             ddy = min_image(x[i, 1] - xref[i, 1], length)
             sum_dx += ddx
@@ -219,7 +208,7 @@ def gear5_steps(x, v, hist, vpred, acc, n_steps, dt, p, cutoff, half_skin, max_o
                 hist[1, i, c] += c3 * corr
                 hist[2, i, c] += c4 * corr
                 hist[3, i, c] += c5 * corr
-            x[i, 1] = _wrap(x[i, 1], length)
+            x[i, 1] = wrap_y(x[i, 1], length)
             n_bad += not_finite(x[i, 0] + x[i, 1] + v[i, 0] + v[i, 1])
         if n_bad > 0 or most > max_overlap:
             guard(x, v, worst, partner, max_overlap, err, errval, k)

@@ -32,6 +32,18 @@ def capacity(radius: float, skin: float, max_overlap: float) -> int:
     return int(math.ceil(((2.0 * rc + s) / s) ** 2))
 
 
+@numba.njit(cache=True, inline="always")
+def wrap_y(y: float, length: float) -> float:
+    """A y coordinate brought back into the periodic tube [0, L)."""
+    if y >= length:
+        y -= length
+    elif y < 0.0:
+        y += length
+        if y >= length:  # a tiny negative y rounds to L
+            y = 0.0
+    return y
+
+
 @numba.njit(cache=True)
 def min_image(dy: float, length: float) -> float:
     """The periodic image of a y separation closest to zero (written as selects: no branch)."""

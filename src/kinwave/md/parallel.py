@@ -26,6 +26,7 @@ import numba
 
 from kinwave.md import integrators
 from kinwave.md.forces import FASTMATH, accelerations_half_chunked
+from kinwave.md.neighbours import wrap_y
 
 
 def _rebound(dispatcher: numba.core.registry.CPUDispatcher, **names: object) -> types.FunctionType:
@@ -40,10 +41,10 @@ accelerations_half_threaded = numba.njit(parallel=True, fastmath=FASTMATH)(accel
 _neighbour_forces = numba.njit(_rebound(integrators.neighbour_forces,
                                         accelerations_half_csr=accelerations_half_threaded))
 _forces_at = numba.njit(_rebound(integrators.forces_at, neighbour_forces=_neighbour_forces))
-# (``_wrap`` not inlined by numba here: its inline="always" IR, shared with the serial loops, met a
+# (``wrap_y`` not inlined by numba here: its inline="always" IR, shared with the serial loops, met a
 # parfor transform that gave wrong numbers for the second loop compiled; LLVM still inlines it.)
-_wrap = numba.njit(integrators._wrap.py_func)
+_wrap_y = numba.njit(wrap_y.py_func)
 verlet_steps = numba.njit(parallel=True)(_rebound(integrators.verlet_steps, forces_at=_forces_at,
-                                                  _wrap=_wrap))
+                                                  wrap_y=_wrap_y))
 gear5_steps = numba.njit(parallel=True)(_rebound(integrators.gear5_steps, forces_at=_forces_at,
-                                                 _wrap=_wrap))
+                                                 wrap_y=_wrap_y))
