@@ -26,7 +26,22 @@ def _numba_cache_dir() -> str:
     return str(package.parents[1] / ".numba_cache" / digest.hexdigest()[:16])
 
 
+def _prune_numba_caches(current: str, keep: int = 8) -> None:
+    """Delete all but the ``keep`` most recently used cache folders beside ``current`` (each edit of
+    the sources leaves one behind, ~2-4 MB); a process still using a deleted one only recompiles."""
+    import shutil
+
+    root = _Path(current).parent
+    if not root.is_dir():
+        return
+    folders = sorted((p for p in root.iterdir() if p.is_dir() and str(p) != current),
+                     key=lambda p: p.stat().st_mtime, reverse=True)
+    for old in folders[keep - 1:]:
+        shutil.rmtree(old, ignore_errors=True)
+
+
 if "NUMBA_CACHE_DIR" not in _os.environ:
     _os.environ["NUMBA_CACHE_DIR"] = _numba_cache_dir()
+    _prune_numba_caches(_os.environ["NUMBA_CACHE_DIR"])
 
 __version__ = "0.1.0"
