@@ -191,6 +191,16 @@ def finish_discs(lo: int, hi: int, x: np.ndarray, v: np.ndarray, sums: np.ndarra
     return most
 
 
+@numba.njit(cache=True)
+def add_pair(sums: np.ndarray, i: int, j: int, px: float, py: float) -> None:
+    """Newton's third law into the half-list kernels' sums: the force (px, py) on disc i to its own
+    pairs' sum ``sums[i, :2]``, minus it to the pairs-naming-j sum ``sums[j, 2:]``."""
+    sums[i, 0] += px
+    sums[i, 1] += py
+    sums[j, 2] -= px
+    sums[j, 3] -= py
+
+
 @numba.njit(cache=True, fastmath=FASTMATH)
 def contact_forces(lo: int, hi: int, x: np.ndarray, v: np.ndarray, touch_i: np.ndarray,
                    touch_j: np.ndarray, p: np.ndarray, pair_force: np.ndarray) -> None:
@@ -250,10 +260,7 @@ def accelerations_half_csr(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: n
                                         v[i, 1] - v[j, 1], L, d, kn, gn, gs, me)
                 if delta <= 0.0:
                     continue
-                sums[i, 0] += px
-                sums[i, 1] += py
-                sums[j, 2] -= px
-                sums[j, 3] -= py
+                add_pair(sums, i, j, px, py)
                 most = max(most, delta)
         return max(most, finish_discs(0, n, x, v, sums, p, acc))
     end = compact_touching(x, owner, idx, 0, off[n], L, d * d, touch_i, touch_j)
@@ -262,10 +269,7 @@ def accelerations_half_csr(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: n
         j = touch_j[t]
         px, py, delta = contact(x[i, 0] - x[j, 0], x[i, 1] - x[j, 1], v[i, 0] - v[j, 0],
                                 v[i, 1] - v[j, 1], L, d, kn, gn, gs, me)
-        sums[i, 0] += px
-        sums[i, 1] += py
-        sums[j, 2] -= px
-        sums[j, 3] -= py
+        add_pair(sums, i, j, px, py)
         most = max(most, delta)
     return max(most, finish_discs(0, n, x, v, sums, p, acc))
 
@@ -297,14 +301,7 @@ def accelerations_half_chunked(x: np.ndarray, v: np.ndarray, off: np.ndarray, id
     most = 0.0
     for c in range(chunks):
         for t in range(c * pairs // chunks, chunk_end[c]):
-            i = touch_i[t]
-            j = touch_j[t]
-            px = pair_force[t, 0]
-            py = pair_force[t, 1]
-            sums[i, 0] += px
-            sums[i, 1] += py
-            sums[j, 2] -= px
-            sums[j, 3] -= py
+            add_pair(sums, touch_i[t], touch_j[t], pair_force[t, 0], pair_force[t, 1])
             most = max(most, pair_force[t, 2])
     for c in numba.prange(chunks):
         most = max(most, finish_discs(c * n // chunks, (c + 1) * n // chunks, x, v, sums, p, acc))

@@ -59,6 +59,15 @@ def forces_at(x, vpred, p, cutoff, cap, off, idx, work_i, work_f, xref, acc, wor
 
 
 @numba.njit(cache=True)
+def displacement(x, xref, i, length, mx, my) -> tuple[float, float, float]:
+    """Disc i's displacement since the list was built and its squared distance from the previous
+    step's mean displacement (mx, my), for :func:`kinwave.md.neighbours.moved_too_far`."""
+    ddx = x[i, 0] - xref[i, 0]
+    ddy = min_image(x[i, 1] - xref[i, 1], length)
+    return ddx, ddy, (ddx - mx) ** 2 + (ddy - my) ** 2
+
+
+@numba.njit(cache=True)
 def not_finite(coords_sum) -> bool:
     """Whether a disc has a non-finite coordinate or velocity (given their sum)."""
     return not math.isfinite(coords_sum)
@@ -135,11 +144,10 @@ def verlet_steps(x, v, hist, vpred, n_steps, dt, p, cutoff, half_skin, max_overl
                 x[i, c] += dt * vh
                 vpred[i, c] = vh + hdt * acc[i, c]
             x[i, 1] = wrap_y(x[i, 1], length)
-            ddx = x[i, 0] - xref[i, 0]
-            ddy = min_image(x[i, 1] - xref[i, 1], length)
+            ddx, ddy, e2_i = displacement(x, xref, i, length, mx, my)
             sum_dx += ddx
             sum_dy += ddy
-            e2 = max(e2, (ddx - mx) ** 2 + (ddy - my) ** 2)
+            e2 = max(e2, e2_i)
         if n_bad > 0:
             guard(x, v, worst, partner, max_overlap, err, errval, k - 1)
             return k - 1
@@ -188,11 +196,10 @@ def gear5_steps(x, v, hist, vpred, acc, n_steps, dt, p, cutoff, half_skin, max_o
                 hist[1, i, c] = r3 + 4.0 * r4 + 10.0 * r5
                 hist[2, i, c] = r4 + 5.0 * r5
             x[i, 1] = wrap_y(x[i, 1], length)
-            ddx = x[i, 0] - xref[i, 0]
-            ddy = min_image(x[i, 1] - xref[i, 1], length)
+            ddx, ddy, e2_i = displacement(x, xref, i, length, mx, my)
             sum_dx += ddx
             sum_dy += ddy
-            e2 = max(e2, (ddx - mx) ** 2 + (ddy - my) ** 2)
+            e2 = max(e2, e2_i)
         rebuild, mx, my = moved_too_far(e2, mx, my, sum_dx / n, sum_dy / n, half_skin)
         most = forces_at(x, vpred, p, cutoff, cap, off, idx, work_i, work_f, xref, acc, worst,
                          partner, err, k, max_overlap, rebuild)
