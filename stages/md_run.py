@@ -74,19 +74,18 @@ def main(cfg: DictConfig) -> None:
         log.info("resuming from %s at step %d (t = %.4f s)", ckpt_path, state.step, state.time)
         start_sample = False
 
-    def on_sample(snap: State) -> None:
-        writer.append(snap)
-        if snap.step % ckpt_every == 0 and 0 < snap.step < n_total:
-            writer.flush()
-            checkpoint.save(ckpt_path, snap, {"n_frames": writer.n_frames, "fingerprint": fp})
+    def on_checkpoint(full: State) -> None:  # after the frame of the same step is appended
+        writer.flush()
+        checkpoint.save(ckpt_path, full, {"n_frames": writer.n_frames, "fingerprint": fp})
 
     complete = False
     try:
         traj = engine.run(state, tube, grains, dt=cfg.dt, n_steps=n_total - state.step,
                           integrator=cfg.integrator, sample_every=sample_every,
                           progress=bool(cfg.progress), skin=cfg.engine.skin,
-                          max_overlap=cfg.engine.max_overlap, on_sample=on_sample, keep=False,
-                          include_start=start_sample)
+                          max_overlap=cfg.engine.max_overlap, on_sample=writer.append, keep=False,
+                          include_start=start_sample, on_checkpoint=on_checkpoint,
+                          checkpoint_every=ckpt_every)
         checkpoint.save(final_path, traj.final, {"fingerprint": fp})
         complete = True
     finally:

@@ -71,3 +71,20 @@ def test_stage_blow_up_leaves_the_file_marked_incomplete(tmp_path: Path) -> None
     assert "BlowUpError" in res.stderr and "time step dt = 0.001 s is too large" in res.stderr
     assert not h5md.is_complete(tmp_path / "trajectory.h5")
     assert not (tmp_path / "trajectory.h5.catalog.json").exists()
+
+
+def test_frames_beyond_the_buffer_are_written_in_order(tmp_path: Path) -> None:
+    # more frames than the writer holds (it writes when full), stored in single precision as given
+    rng = np.random.default_rng(2)
+    n, frames = 7, 2 * h5md.BUFFER_FRAMES + 3
+    pos, vel = rng.uniform(0, 3, (frames, n, 2)), rng.normal(0, 100, (frames, n, 2))
+    w = h5md.Writer.create(tmp_path / "t.h5", n_particles=n, box=(1.0, 3.0), parameters={})
+    for k in range(frames):
+        w.append(md.State(pos[k], vel[k], time=k * 5e-3, step=10 * k))
+        assert w.n_frames == k + 1
+    w.close(complete=True)
+    back = h5md.load(tmp_path / "t.h5")
+    np.testing.assert_array_equal(back.steps, 10 * np.arange(frames))
+    np.testing.assert_array_equal(back.times, np.arange(frames) * 5e-3)
+    np.testing.assert_array_equal(back.positions, pos.astype(np.float32))
+    np.testing.assert_array_equal(back.velocities, vel.astype(np.float32))

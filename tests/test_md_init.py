@@ -99,6 +99,8 @@ def test_bad_tube_rho0_and_dt_are_refused() -> None:
             md.run(s, md.Tube(), md.Grains(), dt=dt, n_steps=10)
     with pytest.raises(ValueError, match="integrator must be one of"):
         md.run(s, md.Tube(), md.Grains(), dt=5e-5, n_steps=10, integrator="euler")
+    with pytest.raises(ValueError, match="checkpoint_every must be an integer >= 1"):
+        md.run(s, md.Tube(), md.Grains(), dt=5e-5, n_steps=10, checkpoint_every=0)
 
 
 @settings(max_examples=20, deadline=None)

@@ -3,6 +3,8 @@
 :func:`run` advances a :class:`State` by ``n_steps`` steps of ``dt``; the steps between two samples
 run inside one compiled loop (:mod:`kinwave.md.integrators`). Samples are taken at the steps that
 are multiples of ``sample_every`` (so a resumed run samples the same steps as one never stopped).
+A sample holds time, step, positions and velocities; only a checkpoint (``on_checkpoint``) gets the
+integrator history, which a resumed run needs to continue bit for bit.
 """
 
 from __future__ import annotations
@@ -135,12 +137,17 @@ def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
         integrator: str = "verlet", sample_every: int = 100, progress: bool = False,
         skin: float | None = None, max_overlap: float = 0.9,
         on_sample: Callable[[State], None] | None = None, keep: bool = True,
-        include_start: bool = True, threads: int = 1) -> Trajectory:
+        include_start: bool = True, threads: int = 1,
+        on_checkpoint: Callable[[State], None] | None = None, checkpoint_every: int = 1) -> Trajectory:
     """Advance ``state`` by ``n_steps`` steps of ``dt`` with ``integrator`` ("verlet" or "gear5").
 
-    Samples (copies of the state) are taken at every step that is a multiple of ``sample_every``,
-    the start included if it is one and ``include_start``; each is passed to ``on_sample`` and,
-    if ``keep``, stored in the returned :class:`Trajectory`. ``skin`` (cm) is the neighbour-list skin (default 0.8 a);
+    Samples are taken at every step that is a multiple of ``sample_every``, the start included if
+    it is one and ``include_start``: each is passed to ``on_sample`` as a copy of time, step,
+    positions and velocities (a :class:`State` without history) and, if ``keep``, stored in the
+    returned :class:`Trajectory`. ``on_checkpoint`` gets a full copy of the state, integrator
+    history included (what :mod:`kinwave.md.checkpoint` saves), at every step that is a multiple of
+    ``checkpoint_every`` strictly between the start and the end, after that step's sample if it has
+    one. ``skin`` (cm) is the neighbour-list skin (default 0.8 a);
     ``max_overlap`` the overlap, as a fraction of the radius, that stops the run with a
     :class:`BlowUpError`. ``state`` is not modified; the end state is ``Trajectory.final``.
     ``threads`` > 1 runs the time loop on that many threads (kinwave.md.parallel, for large N:
@@ -154,6 +161,8 @@ def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
         raise ValueError(f"n_steps must be an integer >= 0, got {n_steps!r}")
     if not (isinstance(sample_every, (int, np.integer)) and sample_every >= 1):
         raise ValueError(f"sample_every must be an integer >= 1, got {sample_every!r}")
+    if not (isinstance(checkpoint_every, (int, np.integer)) and checkpoint_every >= 1):
+        raise ValueError(f"checkpoint_every must be an integer >= 1, got {checkpoint_every!r}")
     if not (0 < max_overlap < 1):
         raise ValueError(f"max_overlap must be in (0, 1) (a fraction of the radius), got {max_overlap!r}")
     if not (isinstance(threads, (int, np.integer)) and 1 <= threads <= numba.config.NUMBA_NUM_THREADS):
@@ -175,17 +184,24 @@ def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
         st.history_of = (integrator, float(dt))
     origin = st.time - st.step * dt   # time = origin + step dt, exactly step dt from a fresh start
 
-    samples: list[State] = []
+    end = st.step + n_steps
+    start_sampled = int(include_start and st.step % sample_every == 0)
+    n_kept = end // sample_every - st.step // sample_every + start_sampled if keep else 0
+    n = st.n_particles
+    times, steps = np.empty(n_kept), np.empty(n_kept, dtype=np.int64)
+    pos, vel = np.empty((n_kept, n, 2)), np.empty((n_kept, n, 2))
+    kept = 0
 
     def take() -> None:
-        snap = st.copy()
+        nonlocal kept
         if on_sample is not None:
-            on_sample(snap)
+            on_sample(st.copy(history=False))
         if keep:
-            samples.append(snap)
+            times[kept], steps[kept], pos[kept], vel[kept] = st.time, st.step, st.positions, st.velocities
+            kept += 1
 
-    end = st.step + n_steps
-    if include_start and st.step % sample_every == 0:
+    stops = (sample_every, checkpoint_every) if on_checkpoint is not None else (sample_every,)
+    if start_sampled:
         take()
     bar = None
     if progress:
@@ -197,7 +213,7 @@ def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
     try:
         numba.set_num_threads(threads)
         while st.step < end:
-            chunk = min(sample_every - st.step % sample_every, end - st.step)
+            chunk = min(end - st.step, *(k - st.step % k for k in stops))
             done = _advance(st, integrator, chunk, dt, ws)
             st.step += done
             st.time = origin + st.step * dt
@@ -208,18 +224,13 @@ def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
                 raise BlowUpError(_blow_up_message(ws, st.step, st.time, dt))
             if st.step % sample_every == 0:
                 take()
+            if on_checkpoint is not None and st.step % checkpoint_every == 0 and st.step < end:
+                on_checkpoint(st.copy())
     finally:
         numba.set_num_threads(threads_before)
         if bar is not None:
             bar.close()
-    n = st.n_particles
-    if samples:
-        pos = np.stack([s.positions for s in samples])
-        vel = np.stack([s.velocities for s in samples])
-    else:
-        pos = vel = np.zeros((0, n, 2))
-    return Trajectory(times=np.array([s.time for s in samples]), steps=np.array([s.step for s in samples],
-                      dtype=np.int64), positions=pos, velocities=vel, final=st)
+    return Trajectory(times=times, steps=steps, positions=pos, velocities=vel, final=st)
 
 
 def _advance(st: State, integrator: str, n_steps: int, dt: float, ws: _Workspace) -> int:

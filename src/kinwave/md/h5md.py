@@ -36,12 +36,21 @@ class IncompleteTrajectoryError(RuntimeError):
 
 
 class Writer:
-    """Append frames to a trajectory file; create it, or reopen one to resume (see :meth:`resume`)."""
+    """Append frames to a trajectory file; create it, or reopen one to resume (see :meth:`resume`).
+
+    Up to ``buffer_frames`` frames are held between writes, as the file stores them: positions and
+    velocities in single precision, steps and times."""
 
     def __init__(self, fh: h5py.File, buffer_frames: int = BUFFER_FRAMES) -> None:
+        if not (isinstance(buffer_frames, (int, np.integer)) and buffer_frames >= 1):
+            raise ValueError(f"buffer_frames must be an integer >= 1, got {buffer_frames!r}")
         self._fh = fh
-        self._buffer: list[State] = []
-        self._buffer_frames = buffer_frames
+        n = fh[f"{GROUP}/position/value"].shape[1]
+        # untouched pages of np.empty cost no memory: the buffers weigh the most frames ever held
+        self._values = {name: np.empty((buffer_frames, n, 2), dtype=np.float32) for name, _ in _FIELDS}
+        self._steps = np.empty(buffer_frames, dtype=np.int64)
+        self._times = np.empty(buffer_frames, dtype=np.float64)
+        self._held = 0
 
     @classmethod
     def create(cls, path: str | os.PathLike[str], *, n_particles: int, box: tuple[float, float],
@@ -98,27 +107,31 @@ class Writer:
 
     @property
     def n_frames(self) -> int:
-        return int(self._fh[f"{GROUP}/position/value"].shape[0]) + len(self._buffer)
+        return int(self._fh[f"{GROUP}/position/value"].shape[0]) + self._held
 
     def append(self, state: State) -> None:
-        self._buffer.append(state)
-        if len(self._buffer) >= self._buffer_frames:
+        """Add a frame: ``state``'s time, step, and positions and velocities rounded to single
+        precision (its integrator history is not stored)."""
+        i = self._held
+        self._values["position"][i] = state.positions
+        self._values["velocity"][i] = state.velocities
+        self._steps[i], self._times[i] = state.step, state.time
+        self._held += 1
+        if self._held == len(self._steps):
             self.flush()
 
     def flush(self) -> None:
         """Write the buffered frames and flush the file to disk."""
-        if self._buffer:
+        k = self._held
+        if k:
             n0 = int(self._fh[f"{GROUP}/position/value"].shape[0])
-            n1 = n0 + len(self._buffer)
-            self._resize(n1)
-            steps = np.array([s.step for s in self._buffer], dtype=np.int64)
-            times = np.array([s.time for s in self._buffer], dtype=np.float64)
-            for name, attr in (("position", "positions"), ("velocity", "velocities")):
+            self._resize(n0 + k)
+            for name, _ in _FIELDS:
                 g = self._fh[f"{GROUP}/{name}"]
-                g["value"][n0:n1] = np.stack([getattr(s, attr) for s in self._buffer]).astype(np.float32)
-                g["step"][n0:n1] = steps
-                g["time"][n0:n1] = times
-            self._buffer.clear()
+                g["value"][n0:n0 + k] = self._values[name][:k]
+                g["step"][n0:n0 + k] = self._steps[:k]
+                g["time"][n0:n0 + k] = self._times[:k]
+            self._held = 0
         self._fh.flush()
 
     def _resize(self, n: int) -> None:

@@ -28,9 +28,11 @@ class State:
     def n_particles(self) -> int:
         return int(self.positions.shape[0])
 
-    def copy(self) -> State:
-        return State(self.positions.copy(), self.velocities.copy(), self.time, self.step,
-                     self.history.copy(), self.history_of)
+    def copy(self, history: bool = True) -> State:
+        """A copy; with ``history=False`` one of positions, velocities, time and step only (a
+        sample of a run: what a trajectory frame holds)."""
+        carried = (self.history.copy(), self.history_of) if history else ()
+        return State(self.positions.copy(), self.velocities.copy(), self.time, self.step, *carried)
 
 
 @dataclass
