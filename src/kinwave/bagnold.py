@@ -121,6 +121,21 @@ def bagnold_closure(
     )
 
 
+def bagnold_prefactor_estimate(n_walls: float, a_i: float, tan_alpha: float) -> float:
+    """Bagnold's (1954) estimate of the friction prefactor A of f_xy = A lambda^2: A = n_walls a_i sin(alpha_i).
+
+    Grain-inertia shear stress T = a_i sigma (lambda D du/dy)^2 sin(alpha_i) on each of ``n_walls`` walls,
+    with du/dy ~ v / D over the shear layer; the calibration against the MD flux curve replaces it.
+    """
+    return n_walls * a_i * np.sin(np.arctan(tan_alpha))
+
+
+def is_bagnold_2d(lambda_power: float, dim_exponent: float) -> bool:
+    """Whether f_xy = A lambda^lambda_power is Bagnold's 2D law (power 2, exponent 1/2), the form for which
+    the linear flux fit and the closed-form Whitham boundary hold."""
+    return lambda_power == 2.0 and dim_exponent == 0.5
+
+
 def _check_p(p0: ArrayLike, closure: Closure) -> FloatArray:
     p = np.asarray(p0, dtype=float)
     if np.any(~(p > 0.0)) or np.any(p >= closure.p_max):
@@ -170,3 +185,14 @@ def closure_from_flux_curve(
         return p * g * W * (rho_B * p) ** 2 / j**2
 
     return Closure(f_xy=f_xy, f_xx=lambda p: f_xy(p) / tan_alpha, p_max=p_max)
+
+
+def parabola_closure(j0: float, r: float, rho_B: float, g: float, W: float, tan_alpha: float) -> Closure:
+    """The closure whose uniform flow Eq. (6) has the flux parabola j = J0 (rho/R)(1 - rho/R) (the flux stage's
+    fit of the MD curve; paper text before Fig. 3), defined up to p_max = min(1, R / rho_B).
+
+    :func:`closure_from_flux_curve` of that parabola; its Eq. (7) is the parabola's slope dj/drho.
+    """
+    if not r > 0.0:
+        raise ValueError(f"parabola R must be > 0, got {r}")
+    return closure_from_flux_curve(lambda rr: j0 * rr / r * (1.0 - rr / r), rho_B, g, W, min(1.0, r / rho_B), tan_alpha)

@@ -18,7 +18,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy.optimize import least_squares
 
-from kinwave.bagnold import FloatArray, linear_concentration
+from kinwave.bagnold import FloatArray, is_bagnold_2d, linear_concentration
 
 Shape = Callable[[FloatArray, float], FloatArray]
 
@@ -144,3 +144,70 @@ def fit_bagnold_linear(rho: FloatArray, j: FloatArray, j_err: FloatArray, *, rho
 def p_max_demanded(fixed: FluxFit, free: FluxFit, delta_chi2: float) -> bool:
     """Whether freeing p_max lowers chi2 by more than ``delta_chi2`` (one extra parameter)."""
     return bool(fixed.chi2 - free.chi2 > delta_chi2)
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """Both fits of f_xy = A lambda^n (Eq. (6) against the MD flux curve) and the test that picks one.
+
+    ``free_common`` is the p_max-free fit on the points of ``fixed`` (the likelihood-ratio test compares
+    both on the same points); ``linear_check`` is (A, p_max) of :func:`fit_bagnold_linear`, (None, None)
+    unless the form is Bagnold's 2D law; ``p_top`` is the largest packing fraction fitted.
+    """
+
+    fixed: FluxFit
+    free: FluxFit
+    free_common: FluxFit
+    linear_check: tuple[float, float] | tuple[None, None]
+    demanded: bool  # freeing p_max is demanded: points above the fixed p_max, or chi2 drop > delta_chi2
+    delta_chi2: float
+    n_beyond_hexagonal: int  # points at p >= p_max_upper (soft discs overlap), left out of every fit
+    p_top: float
+    p_max_upper: float
+
+    @property
+    def best(self) -> FluxFit:
+        """The fit used for predictions: p_max free if demanded, else fixed."""
+        return self.free if self.demanded else self.fixed
+
+    def summary(self) -> dict[str, object]:
+        """Both fits, the closed-form check and the decision, as plain values (the report's ``fit`` block)."""
+        lin_a, lin_pm = self.linear_check
+        return {"p_max_fixed": self.fixed.summary(), "p_max_free": self.free.summary(),
+                "linear_closed_form_check": {"prefactor": lin_a, "p_max": lin_pm},
+                "p_max_demanded": self.demanded, "delta_chi2_threshold": self.delta_chi2,
+                "delta_chi2_common_points": self.fixed.chi2 - self.free_common.chi2,
+                "n_points_beyond_hexagonal_packing": self.n_beyond_hexagonal,
+                "p_max_free_at_lower_bound": bool(self.free.p_max <= self.p_top * (1 + 1e-6)),
+                "p_max_free_at_upper_bound": bool(self.free.p_max >= self.p_max_upper * (1 - 1e-6)),
+                "used_for_predictions": "p_max_free" if self.demanded else "p_max_fixed"}
+
+
+def calibrate(
+    rho: FloatArray, j: FloatArray, j_err: FloatArray, *, p_max: float, p_max_upper: float, delta_chi2: float,
+    lambda_power: float, dim_exponent: float, rho_B: float, g: float, W: float,
+) -> Calibration:
+    """Calibrate f_xy = A lambda(p; p_max)^lambda_power on the MD flux curve j(rho) through Eq. (6).
+
+    Points with p >= p_max_upper (beyond the hexagonal packing) are dropped; A is fitted at the fixed
+    ``p_max`` and (A, p_max) with p_max in (largest data p, p_max_upper]; freeing p_max is demanded if the
+    fixed fit had to exclude points or if it lowers chi2 by more than ``delta_chi2`` on the common points.
+    """
+    shape = bagnold_shape(lambda_power, dim_exponent)
+    common = dict(shape=shape, rho_B=rho_B, g=g, W=W)
+    rho, j, j_err = (np.asarray(a, dtype=float) for a in (rho, j, j_err))
+    below_hex = rho / rho_B < p_max_upper
+    rho_d, j_d, e_d = rho[below_hex], j[below_hex], j_err[below_hex]
+    fixed = fit_prefactor(rho_d, j_d, e_d, p_max=p_max, **common)
+    free_kw = dict(p_max_start=p_max, p_max_upper=p_max_upper, **common)
+    free = fit_prefactor_and_p_max(rho_d, j_d, e_d, **free_kw)
+    used = np.isin(rho_d, fixed.rho)
+    free_common = fit_prefactor_and_p_max(rho_d[used], j_d[used], e_d[used], **free_kw)
+    linear = (fit_bagnold_linear(rho_d, j_d, e_d, rho_B=rho_B, g=g, W=W) if is_bagnold_2d(lambda_power, dim_exponent)
+              else (None, None))
+    return Calibration(
+        fixed=fixed, free=free, free_common=free_common, linear_check=linear,
+        demanded=fixed.n_excluded > 0 or p_max_demanded(fixed, free_common, delta_chi2), delta_chi2=delta_chi2,
+        n_beyond_hexagonal=int(np.count_nonzero(~below_hex)), p_top=float(rho_d.max() / rho_B),
+        p_max_upper=p_max_upper,
+    )

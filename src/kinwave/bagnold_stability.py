@@ -162,3 +162,14 @@ def bagnold_critical_packing(prefactor: float, tan_alpha: float, D: float, W: fl
     independent of p_max (docs/bagnold.md, section 3).
     """
     return 4.0 * D * prefactor / (W * tan_alpha)
+
+
+def parabola_critical_density(j0: float, r: float, D: float, g: float, tan_alpha: float) -> float:
+    """Closed-form Whitham boundary of :func:`kinwave.bagnold.parabola_closure` (flux j = J0 (rho/R)(1 - rho/R),
+    f_xx = f_xy / tan(alpha)): uniform flow stable iff rho0 <= rho_c = R^2 sqrt(D g / tan(alpha)) / |J0|.
+
+    In the criterion (1 - s)^2 / 4 <= c/p of :func:`bagnold_critical_packing`, f_xy = p g W / v0^2 (Eq. (6)) with
+    v0 = j / rho = (J0/R)(1 - x), x = rho/R, gives s - 1 = 2x / (1 - x) and c/p = D g / (v0^2 tan(alpha)), so the
+    condition is x^2 <= D g R^2 / (J0^2 tan(alpha)) (docs/bagnold.md, section 6).
+    """
+    return r**2 * np.sqrt(D * g / tan_alpha) / abs(j0)

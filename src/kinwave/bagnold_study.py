@@ -1,18 +1,89 @@
-"""Tables of the Bagnold study: U(rho0) with errors, sensitivity of the zero of U, solver convergence."""
+"""The Bagnold study: its MD inputs, U(rho0) with errors against MD and paper, the Eq. (7) check, the zero
+of U and its sensitivity, linear stability of the calibrated and the MD-parabola closures, solver convergence."""
 
 from __future__ import annotations
 
+import csv
+import json
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
-from kinwave.bagnold import Closure, FloatArray, bagnold_closure, kinetic_wave_speed
+from kinwave.bagnold import (
+    Closure, FloatArray, bagnold_closure, kinetic_wave_speed, parabola_closure, uniform_flux, uniform_velocity,
+)
 from kinwave.bagnold_fit import FluxFit, bagnold_shape, fit_prefactor
 from kinwave.bagnold_solver import integrate, kinetic_mode_initial_state, measured_omega
 from kinwave.bagnold_stability import (
-    TubeModel, dispersion_relation, dynamic_wave_speeds, kinetic_speed_zero, small_k_diffusivity, stability_boundaries,
+    TubeModel, dispersion_relation, dynamic_wave_speeds, kinetic_speed_zero, parabola_critical_density,
+    small_k_diffusivity, stability_boundaries,
 )
+
+WAVE_VELOCITY_COLUMNS = ("rho0", "U", "U_err", "djdrho_curve", "djdrho_curve_err")
+
+
+@dataclass(frozen=True)
+class MDFluxCurve:
+    """The MD flux-density curve j(rho) (paper Fig. 2) of the flux stage's flux_density.json, as calibrated on.
+
+    ``rho``, ``j``, ``j_err``, ``n``: the points kept (particles/cm^2, particles/(cm s), samples behind each);
+    ``parabola_J0``, ``parabola_R``: the stage's parabola fit j = J0 (rho/R)(1 - rho/R) stored under
+    ``parabola_key``; the ``extremum_*`` values (parabola fit and curve itself) as stored, None if absent.
+    """
+
+    rho: FloatArray
+    j: FloatArray
+    j_err: FloatArray
+    n: FloatArray
+    parabola_J0: float
+    parabola_R: float
+    parabola_key: str
+    extremum_rho: float | None
+    extremum_rho_err: float | None
+    extremum_rho_curve: float | None
+    extremum_rho_curve_err: float | None
+
+
+def load_flux_curve(path: Path, key: str, parabola_key: str, rho_min: float, n_min: int) -> MDFluxCurve:
+    """The MD flux-density curve of flux_density.json[key] (points with rho >= rho_min and n >= n_min) and the
+    parabola fit {J0, R} stored under parabola_key."""
+    doc = json.loads(Path(path).read_text())
+    if key not in doc:
+        raise ValueError(f"bagnold: {path} has no key '{key}' (keys: {sorted(doc)})")
+    par = doc.get(parabola_key) or {}
+    if not {"J0", "R"} <= set(par):
+        raise ValueError(f"bagnold: {path} lacks the parabola fit '{parabola_key}' with J0 and R")
+    cur = {c: np.asarray(doc[key][c], dtype=float) for c in ("rho", "j", "j_err", "n")}
+    ok = (cur["rho"] >= rho_min) & (cur["n"] >= n_min)
+    return MDFluxCurve(
+        rho=cur["rho"][ok], j=cur["j"][ok], j_err=cur["j_err"][ok], n=cur["n"][ok], parabola_J0=float(par["J0"]),
+        parabola_R=float(par["R"]), parabola_key=parabola_key, extremum_rho=doc.get("extremum_rho"),
+        extremum_rho_err=doc.get("extremum_rho_err"), extremum_rho_curve=doc.get("extremum_rho_curve"),
+        extremum_rho_curve_err=doc.get("extremum_rho_curve_err"),
+    )
+
+
+def load_wave_velocity(path: Path) -> dict[str, FloatArray]:
+    """The columns :data:`WAVE_VELOCITY_COLUMNS` of the waves stage's wave_velocity.csv (MD wave velocity U and
+    the slope dj/drho of the flux curve, Eq. (3), at each rho0) as float arrays (empty cells -> NaN)."""
+    with Path(path).open(newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    if not rows:
+        raise ValueError(f"bagnold: {path} has no rows")
+    missing = [c for c in WAVE_VELOCITY_COLUMNS if c not in rows[0]]
+    if missing:
+        raise ValueError(f"bagnold: {path} lacks columns {missing}")
+
+    def num(s: str) -> float:
+        try:
+            return float(s)
+        except (TypeError, ValueError):
+            return float("nan")
+
+    return {c: np.array([num(r[c]) for r in rows]) for c in WAVE_VELOCITY_COLUMNS}
 
 
 def propagate(func: Callable[[FloatArray], float], theta: FloatArray, cov: FloatArray, rel_step: float = 1e-6) -> float:
@@ -48,6 +119,47 @@ def wave_speed_table(
         err = propagate(u_of, theta, cov) if np.isfinite(u) else float("nan")
         rows.append({"rho0": float(r), "p0": p, "U": u, "U_err": err, "U_err_scaled": err * fit.error_scale})
     return rows
+
+
+def _observed_at(rho0: FloatArray, u: FloatArray, u_err: FloatArray, r: float) -> tuple[float, float]:
+    """(U, U_err) of the first row whose rho0 is close to r, (NaN, NaN) if none."""
+    hit = np.nonzero(np.isclose(rho0, r))[0]
+    return (float(u[hit[0]]), float(u_err[hit[0]])) if hit.size else (np.nan, np.nan)
+
+
+def wave_speed_comparison(
+    fits: Mapping[str, FluxFit], md: Mapping[str, FloatArray], paper: FloatArray, *, tan_alpha: float,
+    lambda_power: float, dim_exponent: float, rho_B: float, g: float, W: float,
+) -> dict[str, list[dict[str, float]]]:
+    """U(rho0) of Eq. (7) for each calibration in ``fits`` (:func:`wave_speed_table`) at the paper's densities
+    and the MD's (``md`` columns rho0, U, U_err; NaN rho0 skipped, rounded to 1e-6), each row with the observed
+    ``U_md``, ``U_md_err``, ``U_paper``, ``U_paper_err`` (NaN where that source has no value at rho0).
+    ``paper`` rows are (rho0, U, U_err)."""
+    paper = np.asarray(paper, dtype=float)
+    table_rho = sorted(set(paper[:, 0].tolist()) | set(np.round(md["rho0"][np.isfinite(md["rho0"])], 6).tolist()))
+    tab = {name: wave_speed_table(table_rho, fit, tan_alpha=tan_alpha, lambda_power=lambda_power,
+                                  dim_exponent=dim_exponent, rho_B=rho_B, g=g, W=W)
+           for name, fit in fits.items()}
+    for i, r in enumerate(table_rho):
+        observed = {"md": _observed_at(md["rho0"], md["U"], md["U_err"], r),
+                    "paper": _observed_at(paper[:, 0], paper[:, 1], paper[:, 2], r)}
+        for rows in tab.values():
+            for src, (u, u_err) in observed.items():
+                rows[i][f"U_{src}"], rows[i][f"U_{src}_err"] = u, u_err
+    return tab
+
+
+def eq7_check(rho0: FloatArray, closure: Closure, *, g: float, W: float, rho_B: float,
+              rel_step: float = 1e-4) -> dict[str, object]:
+    """Eq. (7) U(rho0) against dj/drho of the uniform flux Eq. (6) by a central difference of step
+    ``rel_step`` p0, and the uniform velocity v0 (its sign fixes the convention: v0 < 0 downward)."""
+    rho0 = np.asarray(rho0, dtype=float)
+    p = rho0 / rho_B
+    h = rel_step * p
+    dj = (uniform_flux(p + h, closure, g, W, rho_B) - uniform_flux(p - h, closure, g, W, rho_B)) / (2 * h * rho_B)
+    u7 = kinetic_wave_speed(p, closure, g, W)
+    return {"rho0": rho0, "U_eq7": u7, "djdrho_numerical": dj,
+            "max_rel_diff": float(np.max(np.abs(u7 - dj) / np.abs(dj))), "v0": uniform_velocity(p, closure, g, W)}
 
 
 def zero_and_slope(closure: Closure, *, rho_B: float, g: float, W: float, p_lo: float) -> dict[str, float | None]:
@@ -108,6 +220,53 @@ def stability_at_densities(
                                                   for r in rho0 if float(r) / rho_B < cl.p_max]})
     return {"whitham_boundaries_p": bounds, "whitham_boundaries_rho": [b * rho_B for b in bounds], "k_tube": k_tube,
             "md_densities": rows, "shear_layer_scan": scan}
+
+
+@dataclass(frozen=True)
+class ClosureStability:
+    """Linear stability of the calibrated closure and of the closure reproducing the MD flux parabola.
+
+    ``growth``: Im w of the kinetic branch (1/s) of the calibrated closure on ``p_grid`` x ``k_grid``;
+    ``calibrated`` and ``md_parabola``: :func:`stability_at_densities` of each closure with its closed-form
+    Whitham boundary (``critical_rho_closed_form``; ``critical_packing_closed_form`` for the calibrated one).
+    """
+
+    p_grid: FloatArray
+    k_grid: FloatArray
+    k_tube: float
+    growth: FloatArray
+    calibrated: dict[str, object]
+    md_parabola: dict[str, object]
+
+
+def closure_stability(
+    model: TubeModel, flux_curve: MDFluxCurve, rho0: Sequence[float], *, critical_packing: float, rho_B: float,
+    tan_alpha: float, p_lo: float, n_p: int, n_k: int, tube_length: float, grain_diameter: float,
+    shear_layer_factors: Sequence[float],
+) -> ClosureStability:
+    """Whitham stability (dispersion relation, docs/bagnold.md section 3) of ``model`` and of the closure that
+    reproduces the MD parabola fit exactly (Eq. (6) inverted, :func:`kinwave.bagnold.parabola_closure`, same
+    g, W, D and tan(alpha)): what stability says beyond j(rho).
+
+    The growth-rate diagram spans p0 in [p_lo, 0.995 p_max] (``n_p`` points) and k log-spaced from
+    2 pi / (10 L) to 2 pi / grain_diameter (``n_k`` points); ``rho0`` are the densities where the MD shows
+    waves; ``critical_packing`` is the closed-form boundary of ``model`` (NaN where none is known).
+    """
+    cl = model.closure
+    p_grid = np.linspace(p_lo, 0.995 * cl.p_max, n_p)
+    k_tube = 2.0 * np.pi / tube_length
+    k_grid = np.geomspace(k_tube / 10.0, 2.0 * np.pi / grain_diameter, n_k)
+    growth = np.array([dispersion_relation(model, p, k_grid)[0].imag for p in p_grid])
+    kw = dict(rho_B=rho_B, p_lo=p_lo, k_tube=k_tube, shear_layer_factors=shear_layer_factors)
+    calibrated = {**stability_at_densities(model, rho0, **kw), "critical_packing_closed_form": critical_packing,
+                  "critical_rho_closed_form": critical_packing * rho_B}
+    j0, r = flux_curve.parabola_J0, flux_curve.parabola_R
+    emp_model = TubeModel(parabola_closure(j0, r, rho_B, model.g, model.W, tan_alpha), model.g, model.W, model.D)
+    md_parabola = {**stability_at_densities(emp_model, rho0, **kw),
+                   "critical_rho_closed_form": parabola_critical_density(j0, r, model.D, model.g, tan_alpha),
+                   "parabola": {"J0": j0, "R": r, "key": flux_curve.parabola_key}}
+    return ClosureStability(p_grid=p_grid, k_grid=k_grid, k_tube=k_tube, growth=growth, calibrated=calibrated,
+                            md_parabola=md_parabola)
 
 
 def convergence_study(
