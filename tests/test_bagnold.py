@@ -8,8 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from kinwave.bagnold import (
-    HEXAGONAL_PACKING, Closure, bagnold_closure, central_derivative, kinetic_wave_speed, linear_concentration,
-    uniform_flux, uniform_velocity,
+    HEXAGONAL_PACKING, Closure, bagnold_closure, bagnold_prefactor_estimate, central_derivative, is_bagnold_2d,
+    kinetic_wave_speed, linear_concentration, parabola_closure, uniform_flux, uniform_velocity,
 )
 from kinwave.bagnold_stability import TubeModel, kinetic_speed_zero
 from kinwave.bagnold_study import zero_and_slope
@@ -139,10 +139,24 @@ def test_closure_from_flux_curve_reproduces_the_curve_and_its_slope():
     def flux(rho):
         return j0 * rho / r * (1.0 - rho / r)
 
-    cl = closure_from_flux_curve(flux, RHO_B, G, W, p_max=1.0, tan_alpha=0.32)
+    cl = parabola_closure(j0, r, RHO_B, G, W, tan_alpha=0.32)
+    assert cl.p_max == 1.0  # R / rho_B = 1.04 > 1: capped at p = 1
+    assert parabola_closure(j0, 20.0, RHO_B, G, W, 0.32).p_max == pytest.approx(20.0 / RHO_B, rel=1e-15)
+    assert cl.f_xx(np.array([0.3])) == pytest.approx(cl.f_xy(np.array([0.3])) / 0.32, rel=1e-15)
     rho = np.linspace(2.0, 30.0, 8)
     assert uniform_flux(rho / RHO_B, cl, G, W, RHO_B) == pytest.approx(flux(rho), rel=1e-12)
     # derivatives by 4th-order central differences of f_xy: relative error ~ 1e-9
     assert kinetic_wave_speed(rho / RHO_B, cl, G, W) == pytest.approx(j0 / r * (1.0 - 2.0 * rho / r), rel=1e-7)
     with pytest.raises(ValueError, match="flux curve must be < 0"):
         closure_from_flux_curve(lambda x: -flux(x), RHO_B, G, W, 1.0, 0.32).f_xy(np.array([0.3]))
+    with pytest.raises(ValueError, match="R must be > 0"):
+        parabola_closure(j0, 0.0, RHO_B, G, W, 0.32)
+
+
+def test_bagnold_prefactor_estimate_and_form():
+    """A = n_walls a_i sin(alpha_i): 2 x 0.042 x sin(atan 0.32) = 0.0256 (a_i sin(alpha_i) = 0.0128, Bagnold 1954)."""
+    sin_alpha = 0.32 / np.sqrt(1 + 0.32**2)
+    assert bagnold_prefactor_estimate(2, 0.042, 0.32) == pytest.approx(2 * 0.042 * sin_alpha, rel=1e-15)
+    assert bagnold_prefactor_estimate(1, 0.042, 0.32) == pytest.approx(0.0128, abs=1e-4)
+    assert is_bagnold_2d(2.0, 0.5)
+    assert not is_bagnold_2d(2.0, 1 / 3) and not is_bagnold_2d(1.5, 0.5)

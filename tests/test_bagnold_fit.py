@@ -7,7 +7,7 @@ import pytest
 
 from kinwave.bagnold import bagnold_closure, uniform_flux
 from kinwave.bagnold_fit import (
-    bagnold_shape, fit_bagnold_linear, fit_prefactor, fit_prefactor_and_p_max, model_flux, p_max_demanded,
+    bagnold_shape, calibrate, fit_bagnold_linear, fit_prefactor, fit_prefactor_and_p_max, model_flux, p_max_demanded,
 )
 
 G, W = 981.0, 1.0
@@ -95,3 +95,43 @@ def test_bad_fit_inputs():
         fit_prefactor_and_p_max(rho * 2, j, err, p_max_start=0.84, shape=bagnold_shape(), p_max_upper=0.9069, **COMMON)
     with pytest.raises(ValueError, match="equal length"):
         fit_prefactor(rho, j[:-1], err, p_max=0.88, shape=bagnold_shape(), **COMMON)
+
+
+CALIBRATION = dict(p_max_upper=0.9069, delta_chi2=3.84, lambda_power=2.0, dim_exponent=0.5, **COMMON)
+
+
+def test_calibration_frees_p_max_when_the_fixed_fit_excludes_points_and_drops_those_beyond_hexagonal_packing():
+    rho, j, err = synthetic(np.random.default_rng(3))
+    # one point beyond the hexagonal packing (p = 0.95): left out of every fit
+    rho, j, err = np.append(rho, 0.95 * RHO_B), np.append(j, j[-1]), np.append(err, err[-1])
+    cal = calibrate(rho, j, err, p_max=0.80, **CALIBRATION)
+    assert cal.n_beyond_hexagonal == 1 and cal.p_top == pytest.approx(rho[-2] / RHO_B, rel=1e-15)
+    below = rho / RHO_B < 0.9069
+    fixed = fit_prefactor(rho[below], j[below], err[below], p_max=0.80, shape=bagnold_shape(), **COMMON)
+    assert cal.fixed.prefactor == fixed.prefactor and cal.fixed.n_excluded == fixed.n_excluded > 0
+    assert cal.free.n_used == int(np.count_nonzero(below))
+    assert cal.free_common.n_used == cal.fixed.n_used  # the likelihood-ratio test uses the fixed fit's points
+    assert cal.demanded and cal.best is cal.free  # data above the fixed p_max
+    assert cal.linear_check == pytest.approx((cal.free.prefactor, cal.free.p_max), rel=1e-7)
+    summary = cal.summary()
+    assert summary["used_for_predictions"] == "p_max_free" and summary["p_max_demanded"]
+    assert summary["delta_chi2_common_points"] == cal.fixed.chi2 - cal.free_common.chi2
+    assert summary["n_points_beyond_hexagonal_packing"] == 1
+    assert not summary["p_max_free_at_lower_bound"] and not summary["p_max_free_at_upper_bound"]
+
+
+@pytest.mark.parametrize("p_max, demanded", [(0.84, True), (0.88, False)])
+def test_calibration_frees_p_max_only_when_chi2_drops_enough(p_max, demanded):
+    """Truth p_max = 0.88: fixing 0.84 is rejected by the likelihood-ratio test, fixing the truth is not."""
+    rho, j, err = synthetic(np.random.default_rng(3))
+    cal = calibrate(rho, j, err, p_max=p_max, **CALIBRATION)
+    assert cal.fixed.n_excluded == 0
+    assert (cal.fixed.chi2 - cal.free_common.chi2 > 3.84) is demanded is cal.demanded
+    assert cal.best is (cal.free if demanded else cal.fixed)
+    assert cal.summary()["used_for_predictions"] == ("p_max_free" if demanded else "p_max_fixed")
+def test_calibration_of_other_forms_has_no_linear_closed_form_check():
+    rho, j, err = synthetic(np.random.default_rng(7), a=0.01, p_max=0.86, dim_exponent=1 / 3)
+    cal = calibrate(rho, j, err, p_max=0.86, **{**CALIBRATION, "dim_exponent": 1 / 3})
+    assert cal.linear_check == (None, None)
+    assert cal.summary()["linear_closed_form_check"] == {"prefactor": None, "p_max": None}
+    assert abs(cal.free.p_max - 0.86) < 4 * cal.free.p_max_err

@@ -174,3 +174,22 @@ def test_whitham_boundary_of_bagnold_law_is_closed_form(a, p_max, d, tan_alpha):
         assert whitham_stable(m, 0.5 * pc) and not whitham_stable(m, min(1.5 * pc, 0.99 * p_max))
     else:
         assert bounds == []
+
+
+@settings(max_examples=30, deadline=None)
+@given(j0=st.floats(-3000.0, -500.0), r=st.floats(20.0, 40.0), d=st.floats(0.05, 0.5), tan_alpha=st.floats(0.2, 0.8))
+def test_whitham_boundary_of_flux_parabola_closure_is_closed_form(j0, r, d, tan_alpha):
+    """The closure reproducing j = J0 (rho/R)(1 - rho/R) is stable iff rho0 <= R^2 sqrt(D g / tan alpha) / |J0|."""
+    from kinwave.bagnold import parabola_closure
+    from kinwave.bagnold_stability import parabola_critical_density
+
+    rho_b = 1.0 / (np.pi * 0.1**2)
+    m = TubeModel(parabola_closure(j0, r, rho_b, G, W, tan_alpha), G, W, d)
+    rho_c = parabola_critical_density(j0, r, d, G, tan_alpha)
+    p_hi = 0.99 * m.closure.p_max
+    bounds = stability_boundaries(m, 1e-3, p_hi)
+    if 1.01e-3 * rho_b < rho_c < 0.98 * p_hi * rho_b:
+        # f_xy by central differences of the parabola: the boundary is located to ~1e-7 relative
+        assert [b * rho_b for b in bounds] == pytest.approx([rho_c], rel=1e-6)
+    elif rho_c > p_hi * rho_b:
+        assert bounds == []
