@@ -36,14 +36,6 @@ def fingerprint(conf: dict) -> str:
     return hashlib.sha256(json.dumps(phys, sort_keys=True).encode()).hexdigest()[:16]
 
 
-def steps_per(interval: float, dt: float, name: str) -> int:
-    """``interval`` as a whole number of steps of ``dt`` (ValueError if it is not one)."""
-    n = int(round(interval / dt))
-    if n < 1 or abs(n * dt - interval) > 1e-9 * interval:
-        raise ValueError(f"{name} = {interval:g} s must be a positive whole multiple of dt = {dt:g} s")
-    return n
-
-
 @hydra.main(config_path="../conf", config_name="md_run", version_base="1.3")
 def main(cfg: DictConfig) -> None:
     conf = stagekit.config_dict(cfg)
@@ -51,7 +43,7 @@ def main(cfg: DictConfig) -> None:
     validate(tube, grains)
     validate_dt(cfg.dt)
     n_total = engine.steps_for(cfg.duration, cfg.dt)
-    sample_every = steps_per(cfg.sample_interval, cfg.dt, "sample_interval")
+    sample_every = engine.steps_per(cfg.sample_interval, cfg.dt, "sample_interval")
     ckpt_every = sample_every * max(1, int(round(cfg.checkpoint_interval / cfg.sample_interval)))
     out = Path(cfg.out_dir)
     traj_path, ckpt_path, final_path = out / "trajectory.h5", out / "checkpoint.npz", out / "final_state.npz"

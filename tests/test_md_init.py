@@ -101,6 +101,18 @@ def test_bad_tube_rho0_and_dt_are_refused() -> None:
         md.run(s, md.Tube(), md.Grains(), dt=5e-5, n_steps=10, integrator="euler")
 
 
+def test_steps_per_takes_whole_multiples_only() -> None:
+    assert md.steps_per(5e-3, 5e-5, "sample_interval") == 100
+    assert md.steps_per(0.3, 5e-5, "sample_interval") == 6000  # 0.3 / 5e-5 = 5999.999999999999 in floats
+    assert md.steps_per(1e-4, 2.5e-5, "dt", "the reference dt") == 4
+    assert md.steps_per(5e-5, 5e-5, "sample_interval") == 1
+    for interval in (7e-5, 2e-5, 0.0, -5e-3, 1.00001e-2):
+        with pytest.raises(ValueError, match="sample_interval = .* s must be a positive whole multiple of dt"):
+            md.steps_per(interval, 5e-5, "sample_interval")
+    with pytest.raises(ValueError, match="must be a positive whole multiple of the reference dt = 3e-05 s"):
+        md.steps_per(1e-4, 3e-5, "dt", "the reference dt")
+
+
 @settings(max_examples=20, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), length=st.sampled_from([0.7, 3.0, 15.0]))
 def test_neighbour_list_holds_every_close_pair(seed: int, length: float) -> None:

@@ -36,7 +36,7 @@ import numpy as np
 
 from kinwave import fields as kfields
 from kinwave import flux as kflux
-from kinwave.md.engine import BlowUpError, run
+from kinwave.md.engine import BlowUpError, run, steps_per
 from kinwave.md.forces import contact, wall_forces
 from kinwave.md.params import Grains, Tube
 from kinwave.md.state import State
@@ -452,10 +452,8 @@ def _steps(duration: float, dt: float) -> int:
 
 
 def _multiple(dt: float, base: float) -> int:
-    k = int(round(dt / base))
-    if k < 1 or abs(k * base - dt) > 1e-9 * dt:
-        raise ValueError(f"dt = {dt:g} s must be a whole multiple of the reference dt = {base:g} s")
-    return k
+    """How many reference steps of ``base`` make one step of ``dt``."""
+    return steps_per(dt, base, "dt", "the reference dt")
 
 
 def measure_divergence(state: State, tube: Tube, grains: Grains, *, integrator: str, dt: float,

@@ -4,10 +4,10 @@ Coordinates: x across the tube (walls at x = 0 and x = W), y along it (periodic 
 along -y; CGS units. See docs/md.md.
 """
 
-from kinwave.md.engine import BlowUpError, run, steps_for
+from kinwave.md.engine import BlowUpError, run, steps_for, steps_per
 from kinwave.md.init import initial_state, n_particles
 from kinwave.md.params import Grains, Tube, max_density
 from kinwave.md.state import State, Trajectory
 
 __all__ = ["BlowUpError", "Grains", "State", "Trajectory", "Tube", "initial_state", "max_density",
-           "n_particles", "run", "steps_for"]
+           "n_particles", "run", "steps_for", "steps_per"]

@@ -239,3 +239,12 @@ def steps_for(duration: float, dt: float) -> int:
     if not (math.isfinite(duration) and duration >= 0):
         raise ValueError(f"duration must be >= 0 s, got {duration!r}")
     return int(round(duration / dt))
+
+
+def steps_per(interval: float, dt: float, name: str, dt_name: str = "dt") -> int:
+    """``interval`` (named ``name`` in the error) as a whole number of steps of ``dt`` (named
+    ``dt_name``); ValueError if it is not a positive whole multiple (to 1e-9 relative)."""
+    n = int(round(interval / dt))
+    if n < 1 or abs(n * dt - interval) > 1e-9 * interval:
+        raise ValueError(f"{name} = {interval:g} s must be a positive whole multiple of {dt_name} = {dt:g} s")
+    return n
