@@ -7,19 +7,12 @@ from pathlib import Path
 import hydra
 from omegaconf import DictConfig, OmegaConf
 
-from kinwave import atomic, md, sensitivity, sensitivity_report, stagekit
-
-
-def scene(cfg: DictConfig) -> sensitivity.Scene:
-    m = cfg.md
-    return sensitivity.Scene(tube=md.Tube(**m.tube), grains=md.Grains(**m.grains), dt=m.dt, duration=m.duration,
-                             frame_interval=m.sample_interval, velocity_scale=m.init.velocity_scale,
-                             jitter=m.init.jitter, skin=m.engine.skin, max_overlap=m.engine.max_overlap)
+from kinwave import atomic, md_scene, sensitivity, sensitivity_report, stagekit
 
 
 @hydra.main(config_path="../conf", config_name="wave_sensitivity", version_base="1.3")
 def main(cfg: DictConfig) -> None:
-    sc = scene(cfg)
+    sc = md_scene.Scene.from_config(cfg.md)
     measure = dict(steady_cfg=OmegaConf.to_container(cfg.steady), n_blocks=cfg.waves.n_blocks,
                    max_lag=cfg.waves.max_lag, min_correlation=cfg.waves.min_correlation,
                    densest=OmegaConf.to_container(cfg.densest),

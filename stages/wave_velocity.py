@@ -3,7 +3,7 @@ Fourier phase speeds and the run's own j(rho).
 
 With ``trajectory=PATH`` it analyses an existing ``stages/md_run.py`` trajectory (the DVC sweep);
 with ``trajectory=null`` (default) it runs the MD itself through the library, with the same
-config (``md``, composed from conf/md_sweep.yaml), so that
+config (``md``, composed from conf/md_sweep.yaml; kinwave.md_scene.region_fields), so that
 ``python stages/wave_velocity.py -m rho0=10,15,18.7,22.5 seed=0,1,2,3`` is the same sweep as a
 Hydra multirun.
 """
@@ -14,22 +14,7 @@ import hydra
 import numpy as np
 from omegaconf import DictConfig
 
-from kinwave import atomic, fields, flux, md, stagekit, steady, waves
-
-
-def simulate(cfg: DictConfig) -> fields.Fields:
-    """Run the MD of config ``cfg.md`` in-process, exactly as stages/md_run.py does, and bin its frames."""
-    m = cfg.md
-    tube, grains = md.Tube(**m.tube), md.Grains(**m.grains)
-    state = md.initial_state(tube, grains, m.rho0, velocity_scale=m.init.velocity_scale,
-                             rng=np.random.default_rng(m.seed), jitter=m.init.jitter)
-    traj = md.run(state, tube, grains, dt=m.dt, n_steps=md.steps_for(m.duration, m.dt),
-                  integrator=m.integrator, sample_every=int(round(m.sample_interval / m.dt)),
-                  skin=m.engine.skin, max_overlap=m.engine.max_overlap)
-    params = {"rho0": m.rho0, "seed": m.seed, "dt": m.dt, "integrator": m.integrator,
-              "W": tube.width, "L": tube.length}
-    return fields.from_trajectory(traj.times, traj.positions, traj.velocities, length=tube.length,
-                                  width=tube.width, parameters=params, **cfg.fields)
+from kinwave import atomic, fields, flux, md_scene, stagekit, steady, waves
 
 
 def load(cfg: DictConfig) -> fields.Fields:
@@ -44,7 +29,11 @@ def load(cfg: DictConfig) -> fields.Fields:
 
 @hydra.main(config_path="../conf", config_name="wave_velocity", version_base="1.3")
 def main(cfg: DictConfig) -> None:
-    f = simulate(cfg) if cfg.trajectory is None else load(cfg)
+    if cfg.trajectory is None:
+        f = md_scene.region_fields(md_scene.Scene.from_config(cfg.md), cfg.md.rho0, cfg.md.seed,
+                                   integrator=cfg.md.integrator, **cfg.fields)
+    else:
+        f = load(cfg)
     out = Path(cfg.out_dir)
     paths = [fields.save(out / "fields.h5", f, stagekit.provenance_record(cfg, stage="wave_velocity", seed=cfg.seed))]
     state, kept = steady.steady_part(f, **cfg.steady)

@@ -25,47 +25,29 @@ import numpy as np
 
 from kinwave import fields, flux, md, steady, wave_table, waves
 from kinwave.md import collision
+from kinwave.md_scene import Scene, region_fields
 
 
-@dataclass(frozen=True)
-class Scene:
-    """The MD scene and sampling of one run (CGS; see conf/md_run.yaml for each value's source)."""
-
-    tube: md.Tube
-    grains: md.Grains
-    dt: float
-    duration: float
-    frame_interval: float        # s between MD frames (md_run.yaml sample_interval)
-    velocity_scale: float
-    jitter: float
-    skin: float
-    max_overlap: float
+def scaled_mass(grains: md.Grains, mass_factor: float) -> md.Grains:
+    """The discs with their mass m scaled by ``mass_factor`` (> 0), all else as given."""
+    if not mass_factor > 0:
+        raise ValueError(f"mass_factor must be > 0, got {mass_factor}")
+    return dataclasses.replace(grains, mass=grains.mass * mass_factor)
 
 
 def simulate(scene: Scene, rho0: float, seed: int, *, mass_factor: float, integrator: str,
              n_regions: int, sample_interval: float) -> fields.Fields:
     """One MD run from the seeded uniform start with the disc mass scaled by ``mass_factor``,
-    binned into ``n_regions`` regions every ``sample_interval`` s (kinwave.fields)."""
-    if not mass_factor > 0:
-        raise ValueError(f"mass_factor must be > 0, got {mass_factor}")
-    grains = dataclasses.replace(scene.grains, mass=scene.grains.mass * mass_factor)
-    state = md.initial_state(scene.tube, grains, rho0, velocity_scale=scene.velocity_scale,
-                             rng=np.random.default_rng(seed), jitter=scene.jitter)
-    traj = md.run(state, scene.tube, grains, dt=scene.dt, n_steps=md.steps_for(scene.duration, scene.dt),
-                  integrator=integrator, sample_every=int(round(scene.frame_interval / scene.dt)),
-                  skin=scene.skin, max_overlap=scene.max_overlap)
-    params = {"rho0": rho0, "seed": seed, "dt": scene.dt, "integrator": integrator, "m": grains.mass,
-              "W": scene.tube.width, "L": scene.tube.length}
-    return fields.from_trajectory(traj.times, traj.positions, traj.velocities, length=scene.tube.length,
-                                  width=scene.tube.width, n_regions=n_regions, sample_interval=sample_interval,
-                                  parameters=params)
+    binned into ``n_regions`` regions every ``sample_interval`` s (kinwave.md_scene.region_fields)."""
+    return region_fields(dataclasses.replace(scene, grains=scaled_mass(scene.grains, mass_factor)), rho0, seed,
+                         integrator=integrator, n_regions=n_regions, sample_interval=sample_interval)
 
 
 def contacts(grains: md.Grains, mass_factor: float, speeds: list[float]) -> list[dict[str, Any]]:
     """What a mass factor does to a head-on contact (Eq. (1a), the damped ODE of
     kinwave.md.collision, independent of the engine): restitution, duration and deepest overlap
     (over the radius), disc-disc and disc-wall, at each impact speed (cm s^-1)."""
-    g = dataclasses.replace(grains, mass=grains.mass * mass_factor)
+    g = scaled_mass(grains, mass_factor)
     out = []
     for wall in (False, True):
         for v in speeds:
