@@ -29,6 +29,19 @@ def test_batch_means_error_matches_ar1_closed_form():
     assert closed / naive > 4
 
 
+def test_block_edges_cover_the_record_in_near_equal_blocks():
+    for n in range(1, 120):
+        for b in range(1, n + 1):
+            e = flux.block_edges(n, b)
+            sizes = np.diff(e)
+            assert e[0] == 0 and e[-1] == n and len(e) == b + 1
+            assert sizes.min() >= 1 and sizes.max() - sizes.min() <= 1, (n, b)
+    np.testing.assert_array_equal(flux.block_edges(10, 4), [0, 2, 5, 8, 10])
+    for b in (0, 11):
+        with pytest.raises(ValueError, match="n_blocks must be in 1..10"):
+            flux.block_edges(10, b)
+
+
 def test_ratio_estimator_with_missing_samples():
     rng = np.random.default_rng(3)
     n = 40_000

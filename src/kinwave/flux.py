@@ -43,12 +43,21 @@ class FluxCurve:
                 "n": self.n.tolist()}
 
 
+def block_edges(n_samples: int, n_blocks: int) -> np.ndarray:
+    """The ``n_blocks + 1`` edges of the batch-means blocks of a record of ``n_samples``: edge k at
+    k n_samples / n_blocks rounded, i.e. contiguous blocks covering the whole record whose lengths
+    differ by at most one sample."""
+    if n_blocks < 1 or n_blocks > n_samples:
+        raise ValueError(f"n_blocks must be in 1..{n_samples}, got {n_blocks}")
+    return np.linspace(0, n_samples, n_blocks + 1).round().astype(int)
+
+
 def batch_means_ratio(sums: np.ndarray, numbers: np.ndarray, n_blocks: int) -> tuple[float, float]:
     """Ratio estimator sum(sums)/sum(numbers) of a time-ordered record and its batch-means error.
 
     ``sums[t]``, ``numbers[t]``: the sum and number of observations at each time t (numbers may be
-    0). The record is cut into ``n_blocks`` contiguous blocks of (nearly) equal length. The error is
-    NaN when all observations fall in one block.
+    0). The record is cut into ``n_blocks`` contiguous blocks of (nearly) equal length
+    (:func:`block_edges`). The error is NaN when all observations fall in one block.
     """
     if n_blocks < 2:
         raise ValueError(f"n_blocks must be >= 2, got {n_blocks}")
@@ -60,9 +69,9 @@ def batch_means_ratio(sums: np.ndarray, numbers: np.ndarray, n_blocks: int) -> t
     if total == 0:
         return float("nan"), float("nan")
     r = s.sum() / total
-    edges = np.linspace(0, len(s), n_blocks + 1).round().astype(int)
-    sb = np.add.reduceat(s, edges[:-1])
-    nb = np.add.reduceat(m, edges[:-1])
+    starts = block_edges(len(s), n_blocks)[:-1]
+    sb = np.add.reduceat(s, starts)
+    nb = np.add.reduceat(m, starts)
     if np.count_nonzero(nb) < 2:  # observations in a single block: no estimate of their scatter
         return float(r), float("nan")
     resid = (sb - r * nb) / nb.mean()

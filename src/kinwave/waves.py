@@ -30,6 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from kinwave.flux import block_edges
+
 
 @dataclass(frozen=True)
 class Track:
@@ -123,10 +125,9 @@ def mode_speeds(density: np.ndarray, dt: float, length: float, modes: list[int],
 
 
 def blocks(n_samples: int, n_blocks: int) -> list[slice]:
-    """``n_blocks`` contiguous, equal slices of a record of ``n_samples``."""
-    if n_blocks < 1 or n_blocks > n_samples:
-        raise ValueError(f"n_blocks must be in 1..{n_samples}, got {n_blocks}")
-    edges = np.linspace(0, n_samples, n_blocks + 1).round().astype(int)
+    """``n_blocks`` contiguous, (nearly) equal slices of a record of ``n_samples`` (the batch-means
+    blocks, kinwave.flux.block_edges)."""
+    edges = block_edges(n_samples, n_blocks)
     return [slice(a, b) for a, b in zip(edges[:-1], edges[1:])]
 
 
