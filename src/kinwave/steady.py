@@ -68,7 +68,7 @@ def trend_t(signal: np.ndarray, *, last_fraction: float, n_batches: int) -> floa
     """t statistic of the slope of the batch means of the last part of ``signal`` against time."""
     x = np.asarray(signal, dtype=np.float64)
     b = x[len(x) - int(round(last_fraction * len(x))):]
-    size = len(b) // n_batches
+    size = len(b) // n_batches  # equal batches, the remainder dropped (not flux.block_edges, which covers it)
     means = b[: size * n_batches].reshape(n_batches, size).mean(axis=1)
     centre = np.arange(n_batches) - (n_batches - 1) / 2
     slope = float(centre @ means / (centre @ centre))
