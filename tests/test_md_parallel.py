@@ -31,12 +31,18 @@ def _compressed_tube(seed: int, half: bool) -> tuple[np.ndarray, ...]:
     return x, state.velocities, off, idx, p
 
 
+def _serial(seed: int) -> tuple[np.ndarray, ...]:
+    """The compressed tube's half list and the serial kernel's accelerations and largest overlap."""
+    x, v, off, idx, p = _compressed_tube(seed, half=True)
+    acc = np.zeros((len(x), 2))
+    most = accelerations_half_csr(x, v, off, idx, *half_work_arrays(off, len(x), 1, off[-1]), p, acc)
+    return x, v, off, idx, p, acc, most
+
+
 @pytest.mark.parametrize("seed", [0, 1])
 def test_chunked_kernel_gives_the_same_bits_on_any_number_of_chunks_and_threads(seed: int) -> None:
-    x, v, off, idx, p = _compressed_tube(seed, half=True)
+    x, v, off, idx, p, serial, most = _serial(seed)
     n = len(x)
-    serial = np.zeros((n, 2))
-    most = accelerations_half_csr(x, v, off, idx, *half_work_arrays(off, n, 1, off[-1]), p, serial)
     assert most > 0
     first = None
     for chunks in (2, 3, 7):
@@ -60,10 +66,8 @@ def test_chunked_kernel_gives_the_same_bits_on_any_number_of_chunks_and_threads(
 
 @pytest.mark.parametrize("seed", [0, 1])
 def test_half_list_kernel_agrees_with_the_full_list_kernel(seed: int) -> None:
-    x, v, off, idx, p = _compressed_tube(seed, half=True)
+    x, v, _, _, p, half, most = _serial(seed)
     n = len(x)
-    half = np.zeros((n, 2))
-    most = accelerations_half_csr(x, v, off, idx, *half_work_arrays(off, n, 1, off[-1]), p, half)
     full, worst, partner = np.zeros((n, 2)), np.zeros(n), np.zeros(n, dtype=np.int64)
     accelerations_csr(x, v, *_compressed_tube(seed, half=False)[2:4], p, full, worst, partner)
     assert (worst > 0).mean() > 0.5  # the test exercises contacts, not free flight
@@ -82,10 +86,8 @@ def test_small_and_large_tube_paths_of_the_serial_kernel_give_the_same_bits(seed
     and the compiled kernel the same to round-off (the compiler may fuse multiply-adds)."""
     from kinwave.md import forces
 
-    x, v, off, idx, p = _compressed_tube(seed, half=True)
+    x, v, off, idx, p, compiled, most = _serial(seed)
     n = len(x)
-    compiled = np.zeros((n, 2))
-    most = accelerations_half_csr(x, v, off, idx, *half_work_arrays(off, n, 1, off[-1]), p, compiled)
     assert n < forces.PREDICTABLE_BELOW  # this tube takes the branch path when compiled
     for threshold in (0, n + 1):  # the compaction path, then the branch path
         monkeypatch.setattr(forces, "PREDICTABLE_BELOW", threshold)
