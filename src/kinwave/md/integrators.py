@@ -17,8 +17,9 @@ alone, 3/20 for forces that also depend on the velocity).
 
 Both kernels stop at the first step where a value is not finite, an overlap exceeds
 ``max_overlap`` or the neighbour list overflows, and report it in ``err`` = (code, step, i, j) and
-``errval`` (the overlap); they return the number of steps completed (the step that failed is
-completed for every disc, then reported). The loops over discs are ``numba.prange``: a plain
+``errval`` (the overlap); they return the index of the step that failed, i.e. the number of steps
+completed before it. The state left behind is for the report only (Verlet finds a non-finite value
+in the pass that also starts the next step; the engine raises and discards it). The loops over discs are ``numba.prange``: a plain
 ``range`` in the serial build, threads in kinwave.md.parallel's build.
 """
 
