@@ -126,7 +126,7 @@ def main(cfg: DictConfig) -> None:
     cur = acc.key((sc.integrator, float(sc.dt)))
     current = {"key": cur, "integrator": sc.integrator, "dt": float(sc.dt),
                "matches_recommendation": rec is not None and rec["key"] == cur,
-               "accepted": cur in bias["settings"] and bias["settings"][cur]["worst"] < cfg.recommendation.fraction,
+               "accepted": cur in bias["settings"] and bias["settings"][cur]["verdict"] == "accepted",
                **({f: bias["settings"][cur][f] for f in ("verdict", "worst", "worst_observable", "worst_point_over_stat",
                                                          "worst_point_observable")} if cur in bias["settings"] else {}),
                "cost": cost.get(cur, {}).get(cfg.cost.basis),

@@ -589,12 +589,11 @@ def bias_table(settings: list[Setting], obs: dict[str, list[Observables]], *, re
     for name, get in _pooled_getters(rhos).items():
         raw = {key(s): get(obs[key(s)]) for s in settings}
         pooled = {k: combine(v, e, w) for k, (v, e, w) in raw.items()}
-        fit = fit_dt_bias([s[0] for s in settings], [s[1] for s in settings],
-                          [pooled[key(s)][0] for s in settings], [pooled[key(s)][1] for s in settings], order)
+        points = ([s[0] for s in settings], [s[1] for s in settings],
+                  [pooled[key(s)][0] for s in settings], [pooled[key(s)][1] for s in settings])
+        fit = fit_dt_bias(*points, order)
         stat = pooled[key(reference)][1] * scale[key(reference)]
-        lines = {i: line_check([s[0] for s in settings], [s[1] for s in settings],
-                               [pooled[key(s)][0] for s in settings], [pooled[key(s)][1] for s in settings],
-                               order, i)
+        lines = {i: line_check(*points, order, i)
                  for i in fit.names
                  if sum(s[0] == i for s in settings) >= 3 and len(settings) >= len(fit.names) + 3}
         chi2, dof = map(sum, zip(*(scatter_chi2(v, e, pooled[k][0]) for k, (v, e, _) in raw.items())))

@@ -11,15 +11,16 @@ Nothing is clipped (the paper's law lets the damped normal force turn attractive
 discs part), and there is no rotation or Coulomb limit (the paper's law has neither).
 
 The parameter vector ``p`` of every kernel holds, at the indices below, W, L, g, a, m, k_n, gamma_n,
-gamma_s. Two kernels, on compressed (CSR) neighbour lists (kinwave.md.neighbours):
-:func:`accelerations_csr` takes a full list, disc i summing its own force over its neighbours in
-increasing j (a parallel loop over i is free of races, and threads give the serial numbers; see
-kinwave.md.parallel; it also records each disc's largest overlap); :func:`accelerations_half_csr`,
-the serial engine's, takes a half list, computes each pair once and returns only the largest overlap
-of all (:func:`overlaps_half_csr` finds the discs for the blow-up guard's report). :func:`accelerations` and :func:`accelerations_half` take the padded
-layout ``nbr[i, :nn[i]]`` (tests, diagnostics). In both the sums do not depend on when the list was
-built (non-contacts are skipped and the order is fixed by the indices), so a resumed run
-repeats an uninterrupted one bit for bit.
+gamma_s. The kernels take compressed (CSR) neighbour lists (kinwave.md.neighbours).
+:func:`accelerations_half_csr`, the engine's, takes a half list, computes each pair once and returns
+only the largest overlap of all (:func:`overlaps_half_csr` finds the discs for the blow-up guard's
+report); :func:`accelerations_half_chunked` is the same sums cut in chunks for the threaded engine
+(kinwave.md.parallel). :func:`accelerations_csr` takes a full list, disc i summing its own force over
+its neighbours in increasing j and recording its largest overlap: an independent check of the
+half-list kernels (tests, benchmark). :func:`accelerations` and :func:`accelerations_half` take the
+padded layout ``nbr[i, :nn[i]]`` (tests, diagnostics). In all of them the sums do not depend on when
+the list was built (non-contacts add nothing and the order is fixed by the indices), so a resumed
+run repeats an uninterrupted one bit for bit.
 """
 
 from __future__ import annotations
@@ -124,7 +125,7 @@ def accelerations_csr(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: np.nda
     kn, gn, gs = p[P_KN], p[P_GN], p[P_GS]
     d = 2.0 * a
     me = 0.5 * m  # m_i m_j / (m_i + m_j) for equal masses
-    for i in numba.prange(x.shape[0]):
+    for i in range(x.shape[0]):
         xi, yi = x[i, 0], x[i, 1]
         vxi, vyi = v[i, 0], v[i, 1]
         fx = 0.0
