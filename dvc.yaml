@@ -10,15 +10,15 @@ stages:
       - stages/bagnold.py
       - conf/bagnold.yaml
       - conf/base/hydra.yaml
-      - src/kinwave/bagnold.py
-      - src/kinwave/bagnold_stability.py
-      - src/kinwave/bagnold_solver.py
-      - src/kinwave/bagnold_fit.py
-      - src/kinwave/bagnold_study.py
-      - src/kinwave/bagnold_plots.py
-      - src/kinwave/atomic.py
-      - src/kinwave/stagekit.py
-      - src/kinwave/catalog.py
+      - src/kinwave/continuum/closure.py
+      - src/kinwave/continuum/stability.py
+      - src/kinwave/continuum/solver.py
+      - src/kinwave/continuum/calibration.py
+      - src/kinwave/continuum/study.py
+      - src/kinwave/render/continuum_figures.py
+      - src/kinwave/io/safe_write.py
+      - src/kinwave/pipeline/stage_wrapper.py
+      - src/kinwave/io/catalog.py
       - paper_figures/flux_density.json
       - paper_figures/wave_velocity.csv
     outs:
@@ -59,8 +59,8 @@ stages:
       - conf/bin_fields.yaml
       - conf/analysis/fields.yaml
       - conf/base/hydra.yaml
-      - src/kinwave/fields.py
-      - src/kinwave/evidence_plots.py
+      - src/kinwave/analysis/fields.py
+      - src/kinwave/render/md_figures.py
       - src/kinwave/md/h5md.py
       - data/md/paper/trajectory.h5
     outs:
@@ -80,10 +80,10 @@ stages:
       - conf/flux_density.yaml
       - conf/analysis/steady.yaml
       - conf/base/hydra.yaml
-      - src/kinwave/fields.py
-      - src/kinwave/steady.py
-      - src/kinwave/flux.py
-      - src/kinwave/evidence_plots.py
+      - src/kinwave/analysis/fields.py
+      - src/kinwave/analysis/steady.py
+      - src/kinwave/analysis/flux.py
+      - src/kinwave/render/md_figures.py
       - data/bin_fields/fields.h5
     outs:
       - paper_figures/flux_density.json:
@@ -117,7 +117,7 @@ stages:
       - src/kinwave/md/engine.py
       - src/kinwave/md/h5md.py
       - src/kinwave/md/checkpoint.py
-      - src/kinwave/stagekit.py
+      - src/kinwave/pipeline/stage_wrapper.py
     outs:
       - data/md/rho0=${item.rho0}/seed=${item.seed}
   wave_velocity:
@@ -133,10 +133,10 @@ stages:
       - conf/wave_velocity.yaml
       - conf/analysis
       - conf/base/hydra.yaml
-      - src/kinwave/fields.py
-      - src/kinwave/steady.py
-      - src/kinwave/flux.py
-      - src/kinwave/waves.py
+      - src/kinwave/analysis/fields.py
+      - src/kinwave/analysis/steady.py
+      - src/kinwave/analysis/flux.py
+      - src/kinwave/analysis/waves.py
       - src/kinwave/md/h5md.py
       - data/md/rho0=${item.rho0}/seed=${item.seed}/trajectory.h5
     outs:
@@ -147,10 +147,10 @@ stages:
       - stages/wave_velocity_table.py
       - conf/wave_velocity_table.yaml
       - conf/base/hydra.yaml
-      - src/kinwave/wave_table.py
-      - src/kinwave/flux.py
-      - src/kinwave/waves.py
-      - src/kinwave/evidence_plots.py
+      - src/kinwave/analysis/pooling.py
+      - src/kinwave/analysis/flux.py
+      - src/kinwave/analysis/waves.py
+      - src/kinwave/render/md_figures.py
       - paper_figures/flux_density.json
       - data/wave_velocity
     outs:
@@ -201,7 +201,7 @@ stages:
       - src/kinwave/md/engine.py
       - src/kinwave/md/h5md.py
       - src/kinwave/md/checkpoint.py
-      - src/kinwave/stagekit.py
+      - src/kinwave/pipeline/stage_wrapper.py
     outs:
       - data/md/paper/trajectory.h5
       - data/md/paper/trajectory.h5.catalog.json
@@ -216,16 +216,16 @@ stages:
       - stages/interfaces.py
       - conf/interfaces.yaml
       - conf/base/hydra.yaml
-      - src/kinwave/interfaces.py
-      - src/kinwave/interfaces_kernel.py
-      - src/kinwave/interfaces_theory.py
-      - src/kinwave/interfaces_march.py
-      - src/kinwave/interfaces_study.py
-      - src/kinwave/interfaces_plots.py
-      - src/kinwave/atomic.py
-      - src/kinwave/catalog.py
-      - src/kinwave/provenance.py
-      - src/kinwave/stagekit.py
+      - src/kinwave/interfaces/model.py
+      - src/kinwave/interfaces/kernel.py
+      - src/kinwave/interfaces/theory.py
+      - src/kinwave/interfaces/march.py
+      - src/kinwave/interfaces/ensemble.py
+      - src/kinwave/render/interfaces_figures.py
+      - src/kinwave/io/safe_write.py
+      - src/kinwave/io/catalog.py
+      - src/kinwave/io/provenance.py
+      - src/kinwave/pipeline/stage_wrapper.py
     outs:
       - data/interfaces
       - paper_figures/fig3_interfaces.png:
@@ -253,10 +253,10 @@ stages:
       - stages/report.py
       - conf/report.yaml
       - conf/base/hydra.yaml
-      - src/kinwave/report.py
-      - src/kinwave/catalog.py
-      - src/kinwave/atomic.py
-      - src/kinwave/stagekit.py
+      - src/kinwave/pipeline/report.py
+      - src/kinwave/io/catalog.py
+      - src/kinwave/io/safe_write.py
+      - src/kinwave/pipeline/stage_wrapper.py
       - paper_figures/interfaces.json
       - paper_figures/interfaces.json.catalog.json
       - paper_figures/flux_density.json
@@ -307,14 +307,14 @@ stages:
       - conf/analysis/steady.yaml
       - conf/analysis/waves.yaml
       - conf/base/hydra.yaml
-      - src/kinwave/sensitivity.py
-      - src/kinwave/sensitivity_report.py
+      - src/kinwave/studies/wave_sensitivity.py
+      - src/kinwave/render/sensitivity_figures.py
       - src/kinwave/md
-      - src/kinwave/fields.py
-      - src/kinwave/steady.py
-      - src/kinwave/flux.py
-      - src/kinwave/waves.py
-      - src/kinwave/wave_table.py
+      - src/kinwave/analysis/fields.py
+      - src/kinwave/analysis/steady.py
+      - src/kinwave/analysis/flux.py
+      - src/kinwave/analysis/waves.py
+      - src/kinwave/analysis/pooling.py
     outs:
       - paper_figures/wave_sensitivity.json:
           cache: false
@@ -339,10 +339,10 @@ stages:
       - conf/md_speed_vs_error.yaml
       - conf/md_run.yaml
       - conf/base/hydra.yaml
-      - src/kinwave/md_accuracy.py
-      - src/kinwave/md_accuracy_plots.py
-      - src/kinwave/fields.py
-      - src/kinwave/flux.py
+      - src/kinwave/studies/md_speed_vs_error.py
+      - src/kinwave/render/accuracy_figures.py
+      - src/kinwave/analysis/fields.py
+      - src/kinwave/analysis/flux.py
       - src/kinwave/md/__init__.py
       - src/kinwave/md/params.py
       - src/kinwave/md/state.py
@@ -351,9 +351,9 @@ stages:
       - src/kinwave/md/neighbours.py
       - src/kinwave/md/integrators.py
       - src/kinwave/md/engine.py
-      - src/kinwave/atomic.py
-      - src/kinwave/stagekit.py
-      - src/kinwave/catalog.py
+      - src/kinwave/io/safe_write.py
+      - src/kinwave/pipeline/stage_wrapper.py
+      - src/kinwave/io/catalog.py
     outs:
       - paper_figures/md_speed_vs_error.json:
           cache: false

@@ -6,7 +6,7 @@ defaults:
   - _self_
 seed: 0                         # provenance only: no random draws (the MD seed is in the field file)
 fields_file: data/bin_fields/fields.h5   # output of stage bin_fields (the paper scene)
-# steady: the criterion of conf/analysis/steady.yaml (kinwave.steady)
+# steady: the criterion of conf/analysis/steady.yaml (kinwave.analysis.steady)
 flux:
   n_blocks: 20                  # batch means over the long window (blocks of >= 1 s >> correlation time)
   min_samples: 50               # points behind fewer (region, time) samples are drawn hollow / not fitted

@@ -1,4 +1,4 @@
-# Speed against error of the MD integrators on the paper's scene (issue 6; kinwave.md_accuracy).
+# Speed against error of the MD integrators on the paper's scene (issue 6; kinwave.studies.md_speed_vs_error).
 # The scene (tube, grains, rho0 = 25, seed, init, engine guard, production duration, dt, integrator)
 # is conf/md_run.yaml itself, composed as `scene`, so the verdict on it is about the real config.
 defaults:

@@ -9,7 +9,7 @@ defaults:
 duration: 15.0   # s per (rho0, seed)
 accuracy:
   note: >-
-    15 s per run: the steady state (kinwave.steady) starts at t_s <= 0.5 s in every run of the sweep,
+    15 s per run: the steady state (kinwave.analysis.steady) starts at t_s <= 0.5 s in every run of the sweep,
     leaving >= 14.5 s = 5 blocks of ~2.9 s, each >> the ~0.4 s coherence time of the pattern. Measured
     (make paper, 4 seeds x 15 s): U to +-0.6..3.1 cm/s (errors from the 20 (seed, block) estimates;
     the seed-to-seed errors agree within their own ~40 % uncertainty), below the paper's own

@@ -11,7 +11,7 @@
 #   divide_by     optional key path: report value/X and error/X (e.g. M(0) in units of W)
 #   paper_value, paper_error   the paper's number and error bar (null: the paper gives none)
 #   paper_precision  for a value the paper quotes without error bar, half a unit of its last digit
-#                 (used in place of the paper's error in the verdict; see kinwave.report)
+#                 (used in place of the paper's error in the verdict; see kinwave.pipeline.report)
 #   paper_quote, paper_where   the paper's words and where they stand
 #   config_keys   config entries of the source's run shown beside the catalogue id
 #   note          one line on the difference, shown when the verdict is "differs"

@@ -31,7 +31,7 @@ contact_speeds: [10.0, 100.0]   # cm/s: impact speeds of the flow (|v_mean| 14-7
 # Early windows from the uniform start (s): the pattern as it forms, as the paper might have read it.
 transient_windows: [[0.0, 0.5], [0.5, 1.0], [1.0, 2.0], [2.0, 4.0]]
 transient_max_lag: 0.2       # s; must stay below half the shortest window (0.25 s)
-densest:                     # kinwave.sensitivity.densest_track
+densest:                     # kinwave.studies.wave_sensitivity.densest_track
   smooth: 5                  # regions in the periodic running mean before taking the maximum: a band
                              # spans 2-5 regions; with 3 the maximum flickers inside the dense plateau at
                              # rho0 = 22.5 (segments cover 30-60 % of the record instead of 60-80 %)

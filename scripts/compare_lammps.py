@@ -8,7 +8,7 @@ starts both engines; both are sampled every 5 ms (the paper's
 Fig. 1 interval). After the transient (--transient, default 2 s: in this scene the centre-of-mass
 velocity is inside its steady band from t = 0.4 s, conf/md_run.yaml) each engine's records are
 pooled over seeds and compared: mean v_y of all particles, and j(rho) = rho <v_y | rho> in 15
-regions of 1 cm^2 (kinwave.flux), errors by batch means (--blocks-per-seed blocks in each run). Writes ``crosscheck.json`` and
+regions of 1 cm^2 (kinwave.analysis.flux), errors by batch means (--blocks-per-seed blocks in each run). Writes ``crosscheck.json`` and
 ``crosscheck.png`` to --out and prints the summary.
 
     .venv/bin/python scripts/compare_lammps.py --seeds 0,1,2,3,4,5,6,7     # 30 s each, ~8 min
@@ -23,15 +23,13 @@ import time
 from pathlib import Path
 
 import numpy as np
-
 from omegaconf import OmegaConf
 
-from kinwave import atomic, provenance
-from kinwave.fields import Fields, bin_fields
-from kinwave.flux import FluxCurve, flux_density
-from kinwave.md import Grains, Tube, initial_state, run, steps_for
-from kinwave.md import lammps
-from kinwave.md.lammps_compare import curve_agreement, mean_velocity, pool, z_score
+from kinwave.analysis.fields import Fields, bin_fields
+from kinwave.analysis.flux import FluxCurve, flux_density
+from kinwave.io import provenance, safe_write
+from kinwave.md import Grains, Tube, initial_state, lammps, run, steps_for
+from kinwave.studies.lammps_comparison import curve_agreement, mean_velocity, pool, z_score
 
 N_REGIONS = 15  # paper: "we divide the tube into 15 vertical regions of equal length"
 SAMPLE_INTERVAL = 5.0e-3  # s, paper: fields "measured at every 5 ms"
@@ -85,7 +83,7 @@ def _plot(path: Path, curves: dict[str, FluxCurve], min_samples: int) -> None:
     ax.set_title("paper scene, kinwave vs LAMMPS (points offset by $\\pm$0.12)", fontsize=9)
     ax.legend()
     fig.tight_layout()
-    atomic.save_figure(fig, path)
+    safe_write.save_figure(fig, path)
 
 
 def main(argv: list[str]) -> int:
@@ -134,7 +132,7 @@ def main(argv: list[str]) -> int:
         "provenance": provenance.record(vars(args) | {"out": str(args.out), "config": str(args.config)}, seed=None,
                                         stage="compare_lammps"),
     }
-    atomic.write_json(args.out / "crosscheck.json", result)
+    safe_write.write_json(args.out / "crosscheck.json", result)
     _plot(args.out / "crosscheck.png", curves, args.min_samples)
     print(json.dumps({"mean_velocity": {k: v for k, v in velocities.items()},
                       "mean_velocity_z": result["mean_velocity_z"], "averaged_from_s": t_cut,

@@ -145,7 +145,7 @@ def markdown(record: dict[str, Any]) -> str:
 
 
 def main(argv: list[str]) -> int:
-    from kinwave import atomic
+    from kinwave.io import safe_write
 
     when, commit = _now(), _commit()
     code, seen = timed_repro(argv)
@@ -153,8 +153,8 @@ def main(argv: list[str]) -> int:
     previous = json.loads(path.read_text()) if path.exists() else {}
     record = merge(previous, seen, current=pipeline_stages(), when=when, commit=commit)
     if seen:
-        atomic.write_json(path, record)
-        atomic.write_text(OUT_DIR / MD_NAME, markdown(record))
+        safe_write.write_json(path, record)
+        safe_write.write_text(OUT_DIR / MD_NAME, markdown(record))
     return code
 
 

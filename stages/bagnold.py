@@ -1,6 +1,6 @@
 """Stage `bagnold`: calibrate the Bagnold continuum (Eqs. (4)-(7)) on the MD flux curve, predict U(rho0),
 analyse its linear stability and check the dispersion relation with the finite-volume solver. Thin Hydra
-entry point: read the config, call ``kinwave.bagnold*``, write the outputs atomically, register them.
+entry point: read the config, call ``kinwave.continuum.closure*``, write the outputs atomically, register them.
 
 Outputs (in figures_dir): bagnold.json, bagnold_tables.md, bagnold_flux_fit.png, bagnold_wave_speed.png, bagnold_dispersion.png,
 bagnold_stability.png, bagnold_solver_speed_vs_error.png.
@@ -14,17 +14,29 @@ import hydra
 import numpy as np
 from omegaconf import DictConfig
 
-from kinwave import stagekit
-from kinwave.atomic import write_json, write_text
-from kinwave.bagnold import bagnold_closure, bagnold_prefactor_estimate, is_bagnold_2d, kinetic_wave_speed
-from kinwave.bagnold_fit import bagnold_shape, calibrate, model_flux
-from kinwave.bagnold_plots import (
-    dispersion_figure, flux_fit_figure, solver_figure, stability_figure, wave_speed_figure,
+from kinwave.continuum.calibration import bagnold_shape, calibrate, model_flux
+from kinwave.continuum.closure import bagnold_closure, bagnold_prefactor_estimate, is_bagnold_2d, kinetic_wave_speed
+from kinwave.continuum.stability import TubeModel, bagnold_critical_packing, dispersion_relation
+from kinwave.continuum.study import (
+    closure_stability,
+    convergence_study,
+    eq7_check,
+    load_flux_curve,
+    load_wave_velocity,
+    markdown_tables,
+    sensitivity_table,
+    wave_speed_comparison,
+    wave_speed_table,
+    zero_and_slope,
 )
-from kinwave.bagnold_stability import TubeModel, bagnold_critical_packing, dispersion_relation
-from kinwave.bagnold_study import (
-    closure_stability, convergence_study, eq7_check, load_flux_curve, load_wave_velocity, markdown_tables,
-    sensitivity_table, wave_speed_comparison, wave_speed_table, zero_and_slope,
+from kinwave.io.safe_write import write_json, write_text
+from kinwave.pipeline import stage_wrapper
+from kinwave.render.continuum_figures import (
+    dispersion_figure,
+    flux_fit_figure,
+    solver_figure,
+    stability_figure,
+    wave_speed_figure,
 )
 
 
@@ -138,7 +150,7 @@ def main(cfg: DictConfig) -> None:
     }
     out.append(write_json(figs / "bagnold.json", report))
     out.append(write_text(figs / "bagnold_tables.md", markdown_tables(report)))
-    stagekit.register_all(out, stage="bagnold", cfg=cfg, seed=cfg.seed)
+    stage_wrapper.register_all(out, stage="bagnold", cfg=cfg, seed=cfg.seed)
 
 
 if __name__ == "__main__":

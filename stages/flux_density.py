@@ -2,15 +2,16 @@
 
 from pathlib import Path
 
-import hydra
 import numpy as np
 from omegaconf import DictConfig
 
-from kinwave import atomic, evidence_plots, fields, flux, stagekit, steady
+from kinwave.analysis import fields, flux, steady
+from kinwave.pipeline.stage_wrapper import Outputs, stage
+from kinwave.render import md_figures
 
 
-@hydra.main(config_path="../conf", config_name="flux_density", version_base="1.3")
-def main(cfg: DictConfig) -> None:
+@stage("flux_density")
+def main(cfg: DictConfig, out: Outputs) -> None:
     f = fields.load(cfg.fields_file)
     state, long = steady.steady_part(f, **cfg.steady)
     dt = float(f.parameters["dt"])
@@ -57,9 +58,8 @@ def main(cfg: DictConfig) -> None:
         "md_parameters": f.parameters,
     }
     figs = Path(cfg.figures_dir)
-    paths = [atomic.write_json(figs / "flux_density.json", result),
-             evidence_plots.fig2(result, cfg.flux.min_samples, figs / "fig2_flux_density.png")]
-    stagekit.register_all(paths, stage="flux_density", cfg=cfg, seed=cfg.seed)
+    out.json(figs / "flux_density.json", result)
+    out.figure(figs / "fig2_flux_density.png", md_figures.fig2(result, cfg.flux.min_samples))
 
 
 if __name__ == "__main__":

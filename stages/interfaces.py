@@ -1,6 +1,6 @@
 """Stage `interfaces`: Fig 3, Fig 4, the contrast numbers and the marching comparison of the
 interface model (Lee & Leibig 1994, last third). Thin Hydra entry point: read the config, call
-``kinwave.interfaces*``, write the outputs atomically, register them in the catalogue.
+``kinwave.interfaces.model*``, write the outputs atomically, register them in the catalogue.
 
     python stages/interfaces.py n0=1000 seed=3
     python stages/interfaces.py -m n0=1000,10000 seed=0,1,2
@@ -16,9 +16,12 @@ import hydra
 import numpy as np
 from omegaconf import DictConfig
 
-from kinwave import atomic, interfaces_plots, interfaces_theory, provenance, stagekit
-from kinwave.interfaces import simulate
-from kinwave.interfaces_study import crossover_time, ensemble, fitted_initial_slope, marching_comparison
+from kinwave.interfaces import theory
+from kinwave.interfaces.ensemble import crossover_time, ensemble, fitted_initial_slope, marching_comparison
+from kinwave.interfaces.model import simulate
+from kinwave.io import provenance, safe_write
+from kinwave.pipeline import stage_wrapper
+from kinwave.render import interfaces_figures
 
 PAPER = {
     "m0": ("2W/3", "text on Fig 4 (analytic calculation): 'It is also possible to show exactly that M(0) = 2W/3.'"),
@@ -30,9 +33,9 @@ PAPER = {
 
 
 def _write_h5(path: Path, cfg: DictConfig, groups: dict[str, dict[str, tuple[np.ndarray, str]]]) -> Path:
-    with atomic.atomic_path(path) as tmp:
+    with safe_write.atomic_path(path) as tmp:
         with h5py.File(tmp, "w") as fh:
-            provenance.to_hdf5_attrs(fh, stagekit.provenance_record(cfg, stage="interfaces", seed=cfg.seed))
+            provenance.to_hdf5_attrs(fh, stage_wrapper.provenance_record(cfg, stage="interfaces", seed=cfg.seed))
             for name, datasets in groups.items():
                 grp = fh.create_group(name)
                 for key, (data, unit) in datasets.items():
@@ -49,7 +52,7 @@ def main(cfg: DictConfig) -> None:
     s_fig3, s_few, s_many, s_slope, s_count, s_march = np.random.SeedSequence(cfg.seed).spawn(6)
 
     fig3 = simulate(cfg.fig3.n0, *dens, [0.0, cfg.fig3.t], seed=s_fig3, **model)
-    interfaces_plots.density_strips(
+    interfaces_figures.density_strips(
         fig_dir / "fig3_interfaces.png",
         [(fig3.positions[i], fig3.densities[i], f"({'ab'[i]}) t = {t:g} R L/J0, {fig3.count[i]} interfaces")
          for i, t in enumerate(fig3.times)], length=cfg.length, r=cfg.r)
@@ -67,25 +70,25 @@ def main(cfg: DictConfig) -> None:
     comparison = marching_comparison(cfg.march.n0, *dens, t_log, cfg.march.steps, cfg.march.repeats,
                                      s_march, **model)
 
-    m0_theory = interfaces_theory.contrast_initial(w, cfg.n0)
-    slope_theory = interfaces_theory.contrast_slope(cfg.n0, w, **model)
+    m0_theory = theory.contrast_initial(w, cfg.n0)
+    slope_theory = theory.contrast_slope(cfg.n0, w, **model)
     slope, slope_sem = fitted_initial_slope(slope_ens)
     m0_runs = many.contrast[:, 0]
     late = {float(t): many.contrast[:, np.searchsorted(many.times, t)] for t in t_late}
     m_late = late[float(cfg.late.t)]
-    theory_lin = interfaces_theory.contrast_first_generation(t_lin, cfg.n0, w, **model) - m0_theory
-    theory_log = interfaces_theory.contrast_first_generation(many.times, cfg.n0, w, **model) - m0_theory
+    theory_lin = theory.contrast_first_generation(t_lin, cfg.n0, w, **model) - m0_theory
+    theory_log = theory.contrast_first_generation(many.times, cfg.n0, w, **model) - m0_theory
     mean_few, _ = few.mean_and_sem()
     mean_many, sem_many = many.mean_and_sem()
     sd_many = (many.contrast - many.contrast[:, :1]).std(axis=0, ddof=1)
-    interfaces_plots.contrast_figure(
+    interfaces_figures.contrast_figure(
         fig_dir / "fig4_contrast.png",
         few={"t": t_lin, "mean": mean_few, "theory": theory_lin, "tangent": slope_theory * t_lin,
              "runs": cfg.contrast.runs_paper, "n0": cfg.n0, "rho_min": cfg.rho_min, "rho_max": cfg.rho_max},
         many={"t": many.times, "mean": mean_many, "sem": sem_many, "sd": sd_many, "theory": theory_log,
               "tangent": slope_theory * many.times, "runs": cfg.contrast.runs_many, "n0": cfg.n0,
               "two_w": 2 * w, "m0": m0_theory})
-    interfaces_plots.speed_vs_error(fig_dir / "interfaces_speed_vs_error.png", comparison)
+    interfaces_figures.speed_vs_error(fig_dir / "interfaces_speed_vs_error.png", comparison)
 
     t_cross = crossover_time(float(m0_runs.mean()), slope_theory, float(m_late.mean()))
     n_paper = PAPER["n_at_0486"][0]
@@ -97,7 +100,7 @@ def main(cfg: DictConfig) -> None:
         "m0_sem": float(m0_runs.std(ddof=1) / np.sqrt(m0_runs.size)),
         "m0_theory": m0_theory,
         "m0_sd_one_run": float(m0_runs.std(ddof=1)),
-        "m0_sd_one_run_theory": interfaces_theory.contrast_initial_std(w, cfg.n0),
+        "m0_sd_one_run_theory": theory.contrast_initial_std(w, cfg.n0),
         "m_late_over_w": float(m_late.mean() / w),
         "m_late_over_w_sem": float(m_late.std(ddof=1) / np.sqrt(m_late.size) / w),
         "m_late_t": float(cfg.late.t),
@@ -129,7 +132,7 @@ def main(cfg: DictConfig) -> None:
          "ours_sd": summary["n_at_0486"]["std"], "ours_sem": summary["n_at_0486"]["sem"]},
         {"quantity": "crossover_time", "paper": "crossover seen, no value", "ours": t_cross},
     ]
-    json_path = atomic.write_json(fig_dir / "interfaces.json", summary)
+    json_path = safe_write.write_json(fig_dir / "interfaces.json", summary)
     h5_path = _write_h5(out_dir / "interfaces.h5", cfg, {
         "fig3": {"positions_t0": (fig3.positions[0], "L"), "densities_t0": (fig3.densities[0], "R"),
                  "positions_t": (fig3.positions[1], "L"), "densities_t": (fig3.densities[1], "R")},
@@ -140,7 +143,7 @@ def main(cfg: DictConfig) -> None:
         "marching": {"time": (t_log, "R L / J0"), "exact_contrast": (comparison["exact_contrast"], "R"),
                      "exact_count": (comparison["exact_count"], "1")},
     })
-    stagekit.register_all(
+    stage_wrapper.register_all(
         [fig_dir / "fig3_interfaces.png", fig_dir / "fig4_contrast.png",
          fig_dir / "interfaces_speed_vs_error.png", json_path, h5_path],
         stage="interfaces", cfg=cfg, seed=cfg.seed)

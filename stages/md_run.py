@@ -18,11 +18,11 @@ import hydra
 import numpy as np
 from omegaconf import DictConfig
 
-from kinwave import stagekit
 from kinwave.md import checkpoint, engine, h5md
 from kinwave.md.init import initial_state
 from kinwave.md.params import Grains, Tube, validate, validate_dt
 from kinwave.md.state import State
+from kinwave.pipeline import stage_wrapper
 
 log = logging.getLogger("md_run")
 
@@ -38,7 +38,7 @@ def fingerprint(conf: dict) -> str:
 
 @hydra.main(config_path="../conf", config_name="md_run", version_base="1.3")
 def main(cfg: DictConfig) -> None:
-    conf = stagekit.config_dict(cfg)
+    conf = stage_wrapper.config_dict(cfg)
     tube, grains = Tube(**conf["tube"]), Grains(**conf["grains"])
     validate(tube, grains)
     validate_dt(cfg.dt)
@@ -60,7 +60,7 @@ def main(cfg: DictConfig) -> None:
                   "config_fingerprint": fp}
         writer = h5md.Writer.create(traj_path, n_particles=state.n_particles,
                                     box=(tube.width, tube.length), parameters=params,
-                                    provenance=stagekit.provenance_record(cfg, stage="md_run", seed=cfg.seed))
+                                    provenance=stage_wrapper.provenance_record(cfg, stage="md_run", seed=cfg.seed))
         start_sample = True
     else:
         log.info("resuming from %s at step %d (t = %.4f s)", ckpt_path, state.step, state.time)
@@ -83,7 +83,7 @@ def main(cfg: DictConfig) -> None:
     finally:
         writer.close(complete=complete)
     ckpt_path.unlink(missing_ok=True)
-    stagekit.register_all([traj_path, final_path], stage="md_run", cfg=cfg, seed=cfg.seed)
+    stage_wrapper.register_all([traj_path, final_path], stage="md_run", cfg=cfg, seed=cfg.seed)
 
 
 def _resume(traj_path: Path, ckpt_path: Path, fp: str) -> tuple[State | None, h5md.Writer | None]:

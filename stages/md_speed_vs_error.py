@@ -1,6 +1,6 @@
 """Stage md_speed_vs_error: velocity Verlet and Gear-5 at a range of dt on the paper's scene, error
 three ways (trajectory, energy balance, observables) against cost; Pareto figure, JSON, and the
-recommended integrator and dt for each scene (kinwave.md_accuracy; issue 6)."""
+recommended integrator and dt for each scene (kinwave.studies.md_speed_vs_error; issue 6)."""
 
 from pathlib import Path
 
@@ -8,8 +8,11 @@ import hydra
 import numpy as np
 from omegaconf import DictConfig
 
-from kinwave import atomic, md_accuracy as acc, md_accuracy_plots, stagekit
+from kinwave.io import safe_write
 from kinwave.md import Grains, State, Tube, initial_state, n_particles, run, steps_for
+from kinwave.pipeline import stage_wrapper
+from kinwave.render import accuracy_figures
+from kinwave.studies import md_speed_vs_error as acc
 
 
 def warmed(tube: Tube, grains: Grains, rho0: float, sc: DictConfig, duration: float, seed: int) -> State:
@@ -155,9 +158,9 @@ def main(cfg: DictConfig) -> None:
         "current_config": current,
     }
     figs = Path(cfg.figures_dir)
-    paths = [atomic.write_json(figs / "md_speed_vs_error.json", result),
-             md_accuracy_plots.pareto(result, figs / "md_speed_vs_error.png")]
-    stagekit.register_all(paths, stage="md_speed_vs_error", cfg=cfg, seed=cfg.seed)
+    paths = [safe_write.write_json(figs / "md_speed_vs_error.json", result),
+             accuracy_figures.pareto(result, figs / "md_speed_vs_error.png")]
+    stage_wrapper.register_all(paths, stage="md_speed_vs_error", cfg=cfg, seed=cfg.seed)
 
 
 if __name__ == "__main__":

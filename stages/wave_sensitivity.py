@@ -1,5 +1,5 @@
 """Stage wave_sensitivity: U(rho0) at rho0 = 10 and 22.5 (and v_mean, dj/drho) against the disc
-mass, the integrator, the measurement window and the method (kinwave.sensitivity,
+mass, the integrator, the measurement window and the method (kinwave.studies.wave_sensitivity,
 docs/wave_sensitivity.md)."""
 
 from pathlib import Path
@@ -7,12 +7,16 @@ from pathlib import Path
 import hydra
 from omegaconf import DictConfig, OmegaConf
 
-from kinwave import atomic, md_scene, sensitivity, sensitivity_report, stagekit
+from kinwave.io import safe_write
+from kinwave.md.scene import Scene
+from kinwave.pipeline import stage_wrapper
+from kinwave.render import sensitivity_figures
+from kinwave.studies import wave_sensitivity
 
 
 @hydra.main(config_path="../conf", config_name="wave_sensitivity", version_base="1.3")
 def main(cfg: DictConfig) -> None:
-    sc = md_scene.Scene.from_config(cfg.md)
+    sc = Scene.from_config(cfg.md)
     measure = dict(steady_cfg=OmegaConf.to_container(cfg.steady), n_blocks=cfg.waves.n_blocks,
                    max_lag=cfg.waves.max_lag, min_correlation=cfg.waves.min_correlation,
                    densest=OmegaConf.to_container(cfg.densest),
@@ -27,18 +31,18 @@ def main(cfg: DictConfig) -> None:
             key = f"{float(rho0):.1f}"
             runs = []
             for seed in cfg.seeds:
-                f = sensitivity.simulate(sc, float(rho0), int(seed), mass_factor=var.mass_factor,
+                f = wave_sensitivity.simulate(sc, float(rho0), int(seed), mass_factor=var.mass_factor,
                                          integrator=var.integrator, **cfg.fields)
-                runs.append(sensitivity.measure_run(f, float(rho0), **measure))
+                runs.append(wave_sensitivity.measure_run(f, float(rho0), **measure))
             result["runs"][name][key] = runs
-            result["variants"][name][key] = sensitivity.pool_point(runs, float(rho0), **cfg.slope)
-        result["paper_scale"][name] = sensitivity.paper_scale(result["variants"][name], result["paper_U"])
-        result["contacts"][name] = sensitivity.contacts(sc.grains, var.mass_factor, list(cfg.contact_speeds))
+            result["variants"][name][key] = wave_sensitivity.pool_point(runs, float(rho0), **cfg.slope)
+        result["paper_scale"][name] = wave_sensitivity.paper_scale(result["variants"][name], result["paper_U"])
+        result["contacts"][name] = wave_sensitivity.contacts(sc.grains, var.mass_factor, list(cfg.contact_speeds))
     figs = Path(cfg.figures_dir)
-    paths = [atomic.write_json(figs / "wave_sensitivity.json", result),
-             atomic.write_text(figs / "wave_sensitivity.md", sensitivity_report.markdown(result)),
-             sensitivity_report.plot(result, figs / "wave_sensitivity.png")]
-    stagekit.register_all(paths, stage="wave_sensitivity", cfg=cfg, seed=cfg.seed)
+    paths = [safe_write.write_json(figs / "wave_sensitivity.json", result),
+             safe_write.write_text(figs / "wave_sensitivity.md", sensitivity_figures.markdown(result)),
+             sensitivity_figures.plot(result, figs / "wave_sensitivity.png")]
+    stage_wrapper.register_all(paths, stage="wave_sensitivity", cfg=cfg, seed=cfg.seed)
 
 
 if __name__ == "__main__":

@@ -9,7 +9,10 @@ import numpy as np
 import pandas as pd
 from omegaconf import DictConfig
 
-from kinwave import atomic, evidence_plots, flux, stagekit, wave_table
+from kinwave.analysis import flux, pooling
+from kinwave.io import safe_write
+from kinwave.pipeline import stage_wrapper
+from kinwave.render import md_figures
 
 COLUMNS = ["rho0", "U", "U_err", "djdrho_curve", "djdrho_curve_err", "djdrho_fit", "djdrho_fit_err",
            "U_paper", "U_paper_err", "agrees"]
@@ -57,7 +60,7 @@ def _markdown(frame: pd.DataFrame, n_sigma: float) -> str:
 @hydra.main(config_path="../conf", config_name="wave_velocity_table", version_base="1.3")
 def main(cfg: DictConfig) -> None:
     scene = json.loads(Path(cfg.flux_density).read_text())
-    scene_curve = wave_table.curve_from_dict(scene["long"])
+    scene_curve = pooling.curve_from_dict(scene["long"])
     scene_fit = flux.fit_parabola(scene_curve, min_samples=scene["min_samples"])
     runs: dict[float, list[dict]] = {}
     for path in sorted(Path().glob(cfg.runs_glob)):
@@ -66,7 +69,7 @@ def main(cfg: DictConfig) -> None:
     if not runs:
         raise ValueError(f"runs_glob={cfg.runs_glob!r} matches no wave.json (run stage wave_velocity first)")
     rho0s = sorted(runs)
-    rows = [wave_table.comparison_row(r, runs[r], scene_curve, scene_fit,
+    rows = [pooling.comparison_row(r, runs[r], scene_curve, scene_fit,
                                       tuple(cfg.paper_U.get(f"{r:.1f}", [float("nan")] * 2)),
                                       n_sigma=cfg.agreement_sigma, **cfg.slope) for r in rho0s]
     frame = pd.DataFrame(rows)
@@ -74,28 +77,28 @@ def main(cfg: DictConfig) -> None:
     figs = Path(cfg.figures_dir)
     grid = np.linspace(min(rho0s) - 1, max(rho0s) + 1, 100)
     slope, err = np.array([scene_fit.slope(x) for x in grid]).T
-    with atomic.atomic_path(figs / "wave_velocity.csv") as tmp:
+    with safe_write.atomic_path(figs / "wave_velocity.csv") as tmp:
         frame.to_csv(tmp, index=False)
     paths = [figs / "wave_velocity.csv",
              figs / "wave_velocity.md",
-             evidence_plots.wave_velocity(rows, {"rho": grid, "slope": slope, "err": err},
+             md_figures.wave_velocity(rows, {"rho": grid, "slope": slope, "err": err},
                                           figs / "wave_velocity.png")]
-    own = {r: wave_table.pool_curves([run["flux"] for run in runs[r]]) for r in rho0s}
-    collapse = wave_table.collapse(own, min_samples=cfg.slope.min_samples)
+    own = {r: pooling.pool_curves([run["flux"] for run in runs[r]]) for r in rho0s}
+    collapse = pooling.collapse(own, min_samples=cfg.slope.min_samples)
     collapse["curves"] = {str(r): c.as_dict() for r, c in own.items()}
-    paths += [atomic.write_json(figs / "flux_collapse.json", collapse),
-              evidence_plots.flux_collapse({r: c.as_dict() for r, c in own.items()}, cfg.slope.min_samples,
+    paths += [safe_write.write_json(figs / "flux_collapse.json", collapse),
+              md_figures.flux_collapse({r: c.as_dict() for r, c in own.items()}, cfg.slope.min_samples,
                                            figs / "flux_collapse.png")]
-    disp = [{"rho0": r, **wave_table.pooled_modes(runs[r])} for r in rho0s]
-    atomic.write_text(figs / "wave_velocity.md", _markdown(frame, cfg.agreement_sigma) + _beyond(collapse, disp))
+    disp = [{"rho0": r, **pooling.pooled_modes(runs[r])} for r in rho0s]
+    safe_write.write_text(figs / "wave_velocity.md", _markdown(frame, cfg.agreement_sigma) + _beyond(collapse, disp))
     length = float(scene["md_parameters"]["L"])
     disp_frame = pd.DataFrame([{"rho0": d["rho0"], "mode": m, "wavelength": length / m, "U_m": u, "U_m_err": e,
                                 "chi2_dof_const": d["chi2_dof_const"]}
                                for d in disp for m, u, e in zip(d["modes"], d["mode_U"], d["mode_U_err"])])
-    with atomic.atomic_path(figs / "dispersion.csv") as tmp:
+    with safe_write.atomic_path(figs / "dispersion.csv") as tmp:
         disp_frame.to_csv(tmp, index=False)
-    paths += [figs / "dispersion.csv", evidence_plots.dispersion(disp, length, figs / "dispersion.png")]
-    stagekit.register_all(paths, stage="wave_velocity_table", cfg=cfg, seed=cfg.seed)
+    paths += [figs / "dispersion.csv", md_figures.dispersion(disp, length, figs / "dispersion.png")]
+    stage_wrapper.register_all(paths, stage="wave_velocity_table", cfg=cfg, seed=cfg.seed)
 
 
 if __name__ == "__main__":

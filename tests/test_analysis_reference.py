@@ -8,7 +8,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from analysis_reduced import run_chain
 
 REFERENCE = json.loads((Path(__file__).parent / "reference" / "analysis_reduced.json").read_text())

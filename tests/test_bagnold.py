@@ -7,12 +7,21 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from kinwave.bagnold import (
-    HEXAGONAL_PACKING, Closure, bagnold_closure, bagnold_prefactor_estimate, central_derivative, is_bagnold_2d,
-    kinetic_wave_speed, linear_concentration, parabola_closure, uniform_flux, uniform_velocity,
+from kinwave.continuum.closure import (
+    HEXAGONAL_PACKING,
+    Closure,
+    bagnold_closure,
+    bagnold_prefactor_estimate,
+    central_derivative,
+    is_bagnold_2d,
+    kinetic_wave_speed,
+    linear_concentration,
+    parabola_closure,
+    uniform_flux,
+    uniform_velocity,
 )
-from kinwave.bagnold_stability import TubeModel, kinetic_speed_zero
-from kinwave.bagnold_study import zero_and_slope
+from kinwave.continuum.stability import TubeModel, kinetic_speed_zero
+from kinwave.continuum.study import zero_and_slope
 
 G, W = 981.0, 1.0
 RHO_B = 1.0 / (np.pi * 0.1**2)
@@ -132,7 +141,7 @@ def test_bad_closure_parameters():
 
 def test_closure_from_flux_curve_reproduces_the_curve_and_its_slope():
     """Inverting Eq. (6) for a parabolic j(rho) = J0 (rho/R)(1 - rho/R): Eq. (6) gives j back, Eq. (7) dj/drho."""
-    from kinwave.bagnold import closure_from_flux_curve
+    from kinwave.continuum.closure import closure_from_flux_curve
 
     j0, r = -1600.0, 33.0
 

@@ -5,10 +5,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from kinwave.bagnold import bagnold_closure, uniform_flux
-from kinwave.bagnold_fit import (
-    bagnold_shape, calibrate, fit_bagnold_linear, fit_prefactor, fit_prefactor_and_p_max, model_flux, p_max_demanded,
+from kinwave.continuum.calibration import (
+    bagnold_shape,
+    calibrate,
+    fit_bagnold_linear,
+    fit_prefactor,
+    fit_prefactor_and_p_max,
+    model_flux,
+    p_max_demanded,
 )
+from kinwave.continuum.closure import bagnold_closure, uniform_flux
 
 G, W = 981.0, 1.0
 RHO_B = 1.0 / (np.pi * 0.1**2)

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from kinwave.bagnold import bagnold_closure, uniform_velocity
-from kinwave.bagnold_solver import SolverStopped, integrate, kinetic_mode_initial_state, measured_omega, rhs
-from kinwave.bagnold_stability import TubeModel, dispersion_relation
+from kinwave.continuum.closure import bagnold_closure, uniform_velocity
+from kinwave.continuum.solver import SolverStopped, integrate, kinetic_mode_initial_state, measured_omega, rhs
+from kinwave.continuum.stability import TubeModel, dispersion_relation
 
 G, W, D, L = 981.0, 1.0, 0.2, 15.0
 MODEL = TubeModel(bagnold_closure(0.03, 0.88, 0.32), G, W, D)

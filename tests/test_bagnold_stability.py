@@ -8,11 +8,17 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from kinwave.bagnold import bagnold_closure, kinetic_wave_speed, uniform_velocity
-from kinwave.bagnold_solver import physical_flux, rhs, source
-from kinwave.bagnold_stability import (
-    TubeModel, dispersion_relation, dynamic_wave_speeds, flux_jacobian, small_k_diffusivity, source_jacobian_uniform,
-    stability_boundaries, whitham_stable,
+from kinwave.continuum.closure import bagnold_closure, kinetic_wave_speed, uniform_velocity
+from kinwave.continuum.solver import physical_flux, rhs, source
+from kinwave.continuum.stability import (
+    TubeModel,
+    dispersion_relation,
+    dynamic_wave_speeds,
+    flux_jacobian,
+    small_k_diffusivity,
+    source_jacobian_uniform,
+    stability_boundaries,
+    whitham_stable,
 )
 
 G, W, D = 981.0, 1.0, 0.2
@@ -164,7 +170,7 @@ def test_linearisation_against_numerical_jacobian_of_discretised_equations():
 @given(a=st.floats(0.005, 0.1), p_max=st.floats(0.8, 0.9069), d=st.floats(0.05, 0.5), tan_alpha=st.floats(0.2, 0.8))
 def test_whitham_boundary_of_bagnold_law_is_closed_form(a, p_max, d, tan_alpha):
     """The numerically located boundary equals p_c = 4 D A / (W tan alpha), independent of p_max."""
-    from kinwave.bagnold_stability import bagnold_critical_packing
+    from kinwave.continuum.stability import bagnold_critical_packing
 
     m = TubeModel(bagnold_closure(a, p_max, tan_alpha), G, W, d)
     pc = bagnold_critical_packing(a, tan_alpha, d, W)
@@ -180,8 +186,8 @@ def test_whitham_boundary_of_bagnold_law_is_closed_form(a, p_max, d, tan_alpha):
 @given(j0=st.floats(-3000.0, -500.0), r=st.floats(20.0, 40.0), d=st.floats(0.05, 0.5), tan_alpha=st.floats(0.2, 0.8))
 def test_whitham_boundary_of_flux_parabola_closure_is_closed_form(j0, r, d, tan_alpha):
     """The closure reproducing j = J0 (rho/R)(1 - rho/R) is stable iff rho0 <= R^2 sqrt(D g / tan alpha) / |J0|."""
-    from kinwave.bagnold import parabola_closure
-    from kinwave.bagnold_stability import parabola_critical_density
+    from kinwave.continuum.closure import parabola_closure
+    from kinwave.continuum.stability import parabola_critical_density
 
     rho_b = 1.0 / (np.pi * 0.1**2)
     m = TubeModel(parabola_closure(j0, r, rho_b, G, W, tan_alpha), G, W, d)

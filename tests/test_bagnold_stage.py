@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from kinwave.bagnold import bagnold_closure, uniform_flux
+from kinwave.continuum.closure import bagnold_closure, uniform_flux
 
 ROOT = Path(__file__).resolve().parents[1]
 RHO_B = 1.0 / (np.pi * 0.1**2)

@@ -8,12 +8,18 @@ import json
 import numpy as np
 import pytest
 
-from kinwave.bagnold import bagnold_closure, kinetic_wave_speed, uniform_flux
-from kinwave.bagnold_fit import bagnold_shape, fit_prefactor
-from kinwave.bagnold_stability import TubeModel, bagnold_critical_packing, dispersion_relation
-from kinwave.bagnold_study import (
-    WAVE_VELOCITY_COLUMNS, MDFluxCurve, closure_stability, eq7_check, load_flux_curve, load_wave_velocity,
-    wave_speed_comparison, wave_speed_table,
+from kinwave.continuum.calibration import bagnold_shape, fit_prefactor
+from kinwave.continuum.closure import bagnold_closure, kinetic_wave_speed, uniform_flux
+from kinwave.continuum.stability import TubeModel, bagnold_critical_packing, dispersion_relation
+from kinwave.continuum.study import (
+    WAVE_VELOCITY_COLUMNS,
+    MDFluxCurve,
+    closure_stability,
+    eq7_check,
+    load_flux_curve,
+    load_wave_velocity,
+    wave_speed_comparison,
+    wave_speed_table,
 )
 
 G, W, D = 981.0, 1.0, 0.2

@@ -6,8 +6,8 @@ import h5py
 import numpy as np
 import pytest
 
-from kinwave import atomic, catalog
-from kinwave.cli import main as cli_main
+from kinwave.io import catalog, safe_write
+from kinwave.pipeline.cli import main as cli_main
 
 
 @pytest.fixture()
@@ -58,9 +58,9 @@ def test_changed_and_missing_files_are_not_served(root):
 
 def test_atomic_write_leaves_nothing_on_failure(tmp_path):
     target = tmp_path / "out.json"
-    atomic.write_json(target, {"a": 1})
+    safe_write.write_json(target, {"a": 1})
     with pytest.raises(RuntimeError):
-        with atomic.atomic_path(target) as tmp:
+        with safe_write.atomic_path(target) as tmp:
             tmp.write_text("half")
             raise RuntimeError("killed")
     assert json.loads(target.read_text()) == {"a": 1}
@@ -84,7 +84,7 @@ def test_cli_list_show_verify_export(root, capsys):
 def test_provenance_counts_sources_not_pipeline_outputs_as_uncommitted(tmp_path):
     import subprocess
 
-    from kinwave import provenance
+    from kinwave.io import provenance
 
     def git(*args):
         subprocess.run(["git", *args], cwd=tmp_path, check=True, capture_output=True)

@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from kinwave import fields
+from kinwave.analysis import fields
 
 L, W, N_REG = 15.0, 1.0, 15
 

@@ -18,9 +18,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from kinwave import catalog
-from kinwave.cli import main as cli_main
-from kinwave.h5check import HDF5FileError, check_hdf5
+from kinwave.io import catalog
+from kinwave.io.hdf5_check import HDF5FileError, check_hdf5
+from kinwave.pipeline.cli import main as cli_main
 
 
 def write_field(path: Path) -> Path:
@@ -113,10 +113,10 @@ def test_registered_file_truncated_later_is_refused(h5, tmp_path, capsys):
 STAGE = """\
 import sys, time, pathlib
 import h5py
-from kinwave import atomic, catalog
+from kinwave.io import safe_write, catalog
 root = pathlib.Path(sys.argv[1]); out = root / "data" / "md_run"
-summary = atomic.write_json(out / "summary.json", {"run": sys.argv[2]})
-with atomic.atomic_path(out / "field.h5") as tmp:
+summary = safe_write.write_json(out / "summary.json", {"run": sys.argv[2]})
+with safe_write.atomic_path(out / "field.h5") as tmp:
     with h5py.File(tmp, "w") as fh:
         d = fh.create_dataset("rho", shape=(4000, 100), dtype="f8")
         d[:2000] = 1.0

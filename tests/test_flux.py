@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from scipy.signal import lfilter
 
-from kinwave import flux
-from kinwave.fields import Fields
+from kinwave.analysis import flux
+from kinwave.analysis.fields import Fields
 
 
 def _ar1(phi, n, rng, size=None):

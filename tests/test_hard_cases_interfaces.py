@@ -1,4 +1,4 @@
-"""Hard cases of the interface model (issue 6, "Hard cases", interface model; kinwave.interfaces).
+"""Hard cases of the interface model (issue 6, "Hard cases", interface model; kinwave.interfaces.model).
 
 With J0 = R = 1 the paper's parabola gives U(a, b) = (j(a) - j(b))/(a - b) = 1 - a - b, so the
 states below use dyadic densities and positions: every velocity, position and collision time is
@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from kinwave.interfaces import evolve, simulate
-from kinwave.interfaces_theory import contrast_initial, contrast_initial_std
+from kinwave.interfaces.model import evolve, simulate
+from kinwave.interfaces.theory import contrast_initial, contrast_initial_std
 
 
 def _mass(positions: np.ndarray, densities: np.ndarray, length: float) -> float:

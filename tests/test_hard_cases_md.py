@@ -12,7 +12,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from kinwave import fields, flux, md, provenance, steady, waves
+from kinwave import md
+from kinwave.analysis import fields, flux, steady, waves
+from kinwave.io import provenance
 from kinwave.md import State, h5md
 
 ROOT = Path(__file__).resolve().parents[1]

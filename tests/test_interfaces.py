@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from kinwave.interfaces import ParabolicFlux, evolve, initial_state, simulate
+from kinwave.interfaces.model import ParabolicFlux, evolve, initial_state, simulate
 
 
 def _u_parabola(a: float, b: float) -> float:

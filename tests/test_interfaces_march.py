@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from kinwave.interfaces import evolve, initial_state
-from kinwave.interfaces_march import march
+from kinwave.interfaces.march import march
+from kinwave.interfaces.model import evolve, initial_state
 
 
 def test_single_collision_is_found_within_one_step():

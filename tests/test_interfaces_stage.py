@@ -11,7 +11,7 @@ from pathlib import Path
 import h5py
 import pytest
 
-from kinwave import catalog
+from kinwave.io import catalog
 
 ROOT = Path(__file__).resolve().parents[1]
 REDUCED = [

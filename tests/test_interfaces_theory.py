@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from kinwave import interfaces_theory as th
-from kinwave.interfaces_study import ensemble, fitted_initial_slope
+from kinwave.interfaces import theory as th
+from kinwave.interfaces.ensemble import ensemble, fitted_initial_slope
 
 W = 0.25
 DENS = (0.3, 0.8)

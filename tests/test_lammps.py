@@ -14,8 +14,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from kinwave.md import Grains, Tube
-from kinwave.md import lammps
+from kinwave.md import Grains, Tube, lammps
 
 needs_lammps = pytest.mark.skipif(lammps.find_lammps() is None, reason=lammps.INSTALL_HINT)
 

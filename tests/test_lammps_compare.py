@@ -1,13 +1,13 @@
-"""Statistics of the kinwave-vs-LAMMPS cross-check (kinwave.md.lammps_compare) on synthetic records."""
+"""Statistics of the kinwave-vs-LAMMPS cross-check (kinwave.studies.lammps_comparison) on synthetic records."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from kinwave.fields import Fields
-from kinwave.flux import FluxCurve, flux_density
-from kinwave.md.lammps_compare import curve_agreement, mean_velocity, pool, z_score
+from kinwave.analysis.fields import Fields
+from kinwave.analysis.flux import FluxCurve, flux_density
+from kinwave.studies.lammps_comparison import curve_agreement, mean_velocity, pool, z_score
 
 
 def _record(rng: np.random.Generator, n_t: int, v_mean: float) -> Fields:

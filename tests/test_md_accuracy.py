@@ -1,4 +1,4 @@
-"""kinwave.md_accuracy against closed forms (the measures of stage md_speed_vs_error)."""
+"""kinwave.studies.md_speed_vs_error against closed forms (the measures of stage md_speed_vs_error)."""
 
 from __future__ import annotations
 
@@ -7,9 +7,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from kinwave import flux as kflux
-from kinwave import md, md_accuracy as acc
+from kinwave import md
+from kinwave.analysis import flux as kflux
 from kinwave.md import State, forces
+from kinwave.studies import md_speed_vs_error as acc
 
 TUBE, GRAINS = md.Tube(), md.Grains()
 A, M = GRAINS.radius, GRAINS.mass

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from md_points import close_pairs, random_centres
 
 from kinwave import md
 from kinwave.md import neighbours
-from md_points import close_pairs, random_centres
 
 
 def _min_distance(pos: np.ndarray, length: float) -> float:

@@ -8,8 +8,13 @@ import numpy as np
 import pytest
 
 from kinwave.md import Grains, Tube, initial_state
-from kinwave.md.forces import (accelerations_csr, accelerations_half_chunked, accelerations_half_csr,
-                               force_params, half_work_arrays)
+from kinwave.md.forces import (
+    accelerations_csr,
+    accelerations_half_chunked,
+    accelerations_half_csr,
+    force_params,
+    half_work_arrays,
+)
 from kinwave.md.neighbours import build_csr, capacity
 from kinwave.md.parallel import accelerations_half_threaded
 

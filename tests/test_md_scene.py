@@ -1,4 +1,4 @@
-"""kinwave.md_scene: the scene of an md_run config and one in-process MD run binned into region fields."""
+"""kinwave.md.scene: the scene of an md_run config and one in-process MD run binned into region fields."""
 
 from __future__ import annotations
 
@@ -10,7 +10,8 @@ import pytest
 from omegaconf import OmegaConf
 
 from kinwave import md
-from kinwave.md_scene import Scene, region_fields
+from kinwave.analysis.fields import from_md_run as region_fields
+from kinwave.md.scene import Scene
 
 ROOT = Path(__file__).resolve().parents[1]
 

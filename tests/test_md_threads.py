@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from md_points import close_pairs, random_centres
 
 from kinwave import md
-from kinwave.md import engine, neighbours, parallel
-from md_points import close_pairs, random_centres
+from kinwave.md import engine, neighbours
 
 DT = 5.0e-5
 

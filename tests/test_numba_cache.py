@@ -1,17 +1,18 @@
-"""The numba cache folder: keyed on the package's sources, old folders pruned."""
+"""The numba cache folder: keyed on the package's sources, outside the installed package, old folders pruned."""
 
 from __future__ import annotations
 
 import os
 from pathlib import Path
 
-import kinwave
+from kinwave import numba_cache
 
 
 def test_cache_folder_is_named_by_the_sources() -> None:
-    path = Path(kinwave._numba_cache_dir())
+    path = Path(numba_cache.cache_dir())
     assert path.parent.name == ".numba_cache" and len(path.name) == 16
-    assert kinwave._numba_cache_dir() == str(path)  # the same sources, the same folder
+    assert numba_cache.cache_dir() == str(path)  # the same sources, the same folder
+    assert not path.is_relative_to(numba_cache.PACKAGE)  # never inside the package (a site-packages install)
 
 
 def test_all_but_the_most_recent_folders_are_pruned(tmp_path: Path) -> None:
@@ -22,6 +23,15 @@ def test_all_but_the_most_recent_folders_are_pruned(tmp_path: Path) -> None:
         (d / "index.nbi").write_text("x")
         os.utime(d, (1e9 - age, 1e9 - age))
     current = root / "current"
-    kinwave._prune_numba_caches(str(current), keep=4)
+    numba_cache.prune(str(current), keep=4)
     assert sorted(p.name for p in root.iterdir()) == [f"{age:016d}" for age in range(3)]
-    kinwave._prune_numba_caches(str(tmp_path / "nowhere" / "x"))  # no cache root yet: nothing to do
+    numba_cache.prune(str(tmp_path / "nowhere" / "x"))  # no cache root yet: nothing to do
+
+
+def test_importing_kinwave_does_no_work() -> None:
+    import subprocess
+    import sys
+    code = ("import os, sys; os.environ.pop('NUMBA_CACHE_DIR', None); import kinwave; "
+            "print('NUMBA_CACHE_DIR' in os.environ, 'numba' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["False", "False"]

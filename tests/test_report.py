@@ -24,7 +24,8 @@ from hypothesis import given  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 from omegaconf import OmegaConf  # noqa: E402
 
-from kinwave import catalog, report  # noqa: E402
+from kinwave.io import catalog
+from kinwave.pipeline import report  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 SIGMA = 2.0

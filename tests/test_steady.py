@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.signal import lfilter
 
-from kinwave import steady
+from kinwave.analysis import steady
 
 KW = dict(step=0.25, probe=0.5, last_fraction=0.5, n_batches=5, z_max=3.0)
 

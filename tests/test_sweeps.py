@@ -26,8 +26,8 @@ import pandas as pd
 import pytest
 from hydra import compose, initialize_config_dir
 
-from kinwave import catalog
-from kinwave.cli import main as cli_main
+from kinwave.io import catalog
+from kinwave.pipeline.cli import main as cli_main
 
 ROOT = Path(__file__).resolve().parents[1]
 STAGE = "interfaces"

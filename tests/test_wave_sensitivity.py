@@ -13,7 +13,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from kinwave.sensitivity import densest_track
+from kinwave.studies.wave_sensitivity import densest_track
 
 ROOT = Path(__file__).resolve().parents[1]
 

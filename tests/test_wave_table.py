@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from kinwave import flux, wave_table
+from kinwave.analysis import flux, pooling
 
 
 def _curve(j0, R, rho, err, n=100):
@@ -15,7 +15,7 @@ def _curve(j0, R, rho, err, n=100):
 def test_pool_curves_is_inverse_variance_mean():
     a = {"rho": [1.0, 2.0], "j": [-1.0, -2.0], "j_err": [1.0, 1.0], "n": [10, 10]}
     b = {"rho": [2.0, 3.0], "j": [-4.0, -3.0], "j_err": [2.0, None], "n": [5, 5]}
-    c = wave_table.pool_curves([a, b])
+    c = pooling.pool_curves([a, b])
     np.testing.assert_array_equal(c.rho, [1.0, 2.0, 3.0])
     assert c.j[1] == pytest.approx((-2.0 * 1 + -4.0 * 0.25) / 1.25)
     assert c.j_err[1] == pytest.approx(1 / np.sqrt(1.25))
@@ -24,12 +24,12 @@ def test_pool_curves_is_inverse_variance_mean():
 
 def test_comparison_row_uses_lab_frame_signs():
     rho = np.arange(2.0, 29.0)
-    scene = wave_table.curve_from_dict(_curve(-4000.0, 30.0, rho, 5.0))
+    scene = pooling.curve_from_dict(_curve(-4000.0, 30.0, rho, 5.0))
     fit = flux.fit_parabola(scene, min_samples=1)
     runs = [{"U_blocks": [-80.0 + d for d in (-1, 0, 1)], "U": -80.0, "steady_state_time": 1.0,
              "U_by_max_lag": {"0.1": -78.0, "0.4": -80.0},
              "flux": _curve(-4000.0, 30.0, rho, 5.0)} for _ in range(2)]
-    row = wave_table.comparison_row(10.0, runs, scene, fit, (-41.0, 2.0), half_width=3.0, min_samples=1,
+    row = pooling.comparison_row(10.0, runs, scene, fit, (-41.0, 2.0), half_width=3.0, min_samples=1,
                                     n_sigma=2.0)
     # dj/drho of J0 (rho/R)(1 - rho/R) at 10 with J0 = -4000, R = 30: (J0/R)(1 - 2/3) = -44.4 < 0
     assert row["djdrho_fit"] == pytest.approx(-4000 / 30 / 3, rel=1e-6)
@@ -41,12 +41,12 @@ def test_comparison_row_uses_lab_frame_signs():
 
 def test_collapse_detects_different_curves():
     rho = np.arange(5.0, 20.0)
-    same = {1.0: wave_table.curve_from_dict(_curve(-4000, 30, rho, 5.0)),
-            2.0: wave_table.curve_from_dict(_curve(-4000, 30, rho, 5.0))}
-    assert wave_table.collapse(same, min_samples=1)["chi2"] == pytest.approx(0.0)
+    same = {1.0: pooling.curve_from_dict(_curve(-4000, 30, rho, 5.0)),
+            2.0: pooling.curve_from_dict(_curve(-4000, 30, rho, 5.0))}
+    assert pooling.collapse(same, min_samples=1)["chi2"] == pytest.approx(0.0)
     other = dict(same)
-    other[2.0] = wave_table.curve_from_dict(_curve(-3000, 30, rho, 5.0))
-    res = wave_table.collapse(other, min_samples=1)
+    other[2.0] = pooling.curve_from_dict(_curve(-3000, 30, rho, 5.0))
+    res = pooling.collapse(other, min_samples=1)
     assert res["chi2_dof"] > 100
     # same shape, J0 differing by 1000 about a mean of 3500
     assert res["max_relative_spread"] == pytest.approx(1000 / 3500, rel=1e-9)
@@ -54,6 +54,6 @@ def test_collapse_detects_different_curves():
 
 def test_pooled_modes_constancy():
     runs = [{"modes": [1, 2], "mode_U_blocks": [[10.0, 10.5], [10.2, 9.9], [9.8, 10.1]]}]
-    res = wave_table.pooled_modes(runs)
+    res = pooling.pooled_modes(runs)
     assert res["U_const"] == pytest.approx(10.08, abs=0.1)
     assert res["chi2_dof_const"] < 2

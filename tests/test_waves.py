@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from kinwave import waves
+from kinwave.analysis import waves
 
 L, N_REG, DT = 15.0, 15, 5e-3
 

@@ -1,4 +1,4 @@
-# Steady-state criterion shared by the analysis stages (kinwave.steady): a Geweke-type test of the
+# Steady-state criterion shared by the analysis stages (kinwave.analysis.steady): a Geweke-type test of the
 # centre-of-mass velocity, its first 0.5 s vs the last half of the record kept.
 min_remaining: 5.0     # s of steady data required after t_s, else SteadyStateNotReached (no transient averaged)
 step: 0.25             # s, grid of candidate starts t_s (the resolution of the detected time)

@@ -1,4 +1,4 @@
-# Wave-velocity measurement shared by the wave stages (kinwave.waves)
+# Wave-velocity measurement shared by the wave stages (kinwave.analysis.waves)
 n_blocks: 5            # independent blocks per run (blocks of ~4 s >> the ~0.4 s coherence time of the pattern)
 max_lag: 0.4           # s; peak tracking over lags up to 0.4 s (80 samples), i.e. while the pattern is coherent
 min_correlation: 0.1   # stop tracking when the peak falls below 0.1 C(0,0): the pattern has dissolved

@@ -35,8 +35,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from kinwave.md import Grains, State, Tube, initial_state, run
-from kinwave.md import lammps
+from kinwave.md import Grains, State, Tube, initial_state, lammps, run
 
 PAPER_RHO0 = 25.0  # particles per cm^2, the paper's Fig. 1-2 scene
 PAPER_DT = 5.0e-5  # s, the paper's time step

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from kinwave.atomic import atomic_path
+from kinwave.io.safe_write import atomic_path
 from kinwave.md.state import State
 
 

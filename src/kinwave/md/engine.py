@@ -16,12 +16,12 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from kinwave import numba_cache  # noqa: F401  (sets NUMBA_CACHE_DIR before numba loads)
 from kinwave.md import integrators as _int
 from kinwave.md.forces import accelerations_half_csr, force_params, half_work_arrays
 from kinwave.md.neighbours import build_csr, capacity, owners
 from kinwave.md.params import Grains, Tube, validate, validate_dt
 from kinwave.md.state import State, Trajectory
-
 
 SKIN_RADII = 0.8  # neighbour-list skin in radii (docs/md.md: 0.5-1.2 a all within the noise)
 

@@ -30,6 +30,7 @@ import math
 import numba
 import numpy as np
 
+from kinwave import numba_cache  # noqa: F401  (sets NUMBA_CACHE_DIR before numba loads)
 from kinwave.md.neighbours import min_image, owners, padded_to_csr
 
 P_W, P_L, P_G, P_A, P_M, P_KN, P_GN, P_GS = 0, 1, 2, 3, 4, 5, 6, 7

@@ -56,7 +56,7 @@ class Writer:
     def create(cls, path: str | os.PathLike[str], *, n_particles: int, box: tuple[float, float],
                parameters: dict[str, Any], provenance: dict[str, Any] | None = None) -> Writer:
         """A new file (an existing one is replaced), marked incomplete."""
-        from kinwave import provenance as prov
+        from kinwave.io import provenance as prov
 
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         fh = h5py.File(path, "w")

@@ -14,6 +14,7 @@ import math
 import numba
 import numpy as np
 
+from kinwave import numba_cache  # noqa: F401  (sets NUMBA_CACHE_DIR before numba loads)
 from kinwave.md.neighbours import build, capacity, min_image, wrap_y
 from kinwave.md.params import Grains, Tube, lattices, max_density, validate
 from kinwave.md.state import State

@@ -29,6 +29,7 @@ import math
 
 import numba
 
+from kinwave import numba_cache  # noqa: F401  (sets NUMBA_CACHE_DIR before numba loads)
 from kinwave.md.forces import P_L, accelerations_half_csr, overlaps_half_csr
 from kinwave.md.neighbours import build_csr, mean_displacement, min_image, moved_too_far, owners, wrap_y
 

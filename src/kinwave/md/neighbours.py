@@ -22,6 +22,8 @@ import math
 import numba
 import numpy as np
 
+from kinwave import numba_cache  # noqa: F401  (sets NUMBA_CACHE_DIR before numba loads)
+
 
 def capacity(radius: float, skin: float, max_overlap: float) -> int:
     """An upper bound on the neighbours of a disc within 2a + skin when no overlap exceeds

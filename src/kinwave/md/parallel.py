@@ -24,6 +24,7 @@ import types
 
 import numba
 
+from kinwave import numba_cache  # noqa: F401  (sets NUMBA_CACHE_DIR before numba loads)
 from kinwave.md import integrators
 from kinwave.md.forces import FASTMATH, accelerations_half_chunked
 from kinwave.md.neighbours import wrap_y

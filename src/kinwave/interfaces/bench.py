@@ -1,0 +1,92 @@
+"""``kinwave bench interfaces``: wall time and memory of the exact interface model run to the end.
+
+Each size runs in its own subprocess (so its peak resident memory is its own), after a warm-up
+call that loads the compiled kernel; each run is a full ``simulate`` call (initial state, flux
+tables, event loop) until fewer than three interfaces remain. Prints one JSON object a line: one
+per size, then a summary with the growth exponent of the median time against N0 and the time per
+N0 log N0 relative to the smallest size (O(N log N) means that ratio stays ~1; memory-bound cache
+misses make it creep up). Budgets from the issue: 1.5 s at N0 = 10^6, 20 s at 10^7.
+
+    kinwave bench interfaces [--sizes 1e4,1e5,1e6,1e7] [--repeats 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+BUDGET_SECONDS = {10**6: 1.5, 10**7: 20.0}
+T_END = 1e12  # in R L / J0: far beyond the last collision (~4e4 at N0 = 10^7)
+
+
+def _one_size(n0: int, repeats: int) -> dict[str, object]:
+    from kinwave.interfaces.model import simulate
+
+    simulate(100, 0.3, 0.8, [T_END], seed=0, snapshots=False)  # load / compile the kernel
+    rss_before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    seconds, events, final = [], 0, 0
+    for seed in range(repeats):
+        start = time.perf_counter()
+        run = simulate(n0, 0.3, 0.8, [T_END], seed=seed, snapshots=False)
+        seconds.append(time.perf_counter() - start)
+        events, final = run.n_events, int(run.count[0])
+    peak_kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    median = float(np.median(seconds))
+    row: dict[str, object] = {
+        "bench": "interfaces", "n0": n0, "seconds": seconds, "median_s": median,
+        "events": events, "final_count": final, "ran_to_end": final < 3,
+        "ns_per_event": 1e9 * median / max(events, 1),
+        "peak_rss_mb": peak_kb / 1024, "rss_growth_bytes_per_interface": (peak_kb - rss_before) * 1024 / n0,
+        "loadavg_1min": os.getloadavg()[0],
+    }
+    if n0 in BUDGET_SECONDS:
+        row["budget_s"] = BUDGET_SECONDS[n0]
+        row["within_budget"] = median < BUDGET_SECONDS[n0]
+    return row
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="kinwave bench interfaces", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--sizes", default="1e4,1e5,1e6,1e7", help="comma-separated N0 values")
+    parser.add_argument("--repeats", type=int, default=3, help="runs per size (the median is reported)")
+    parser.add_argument("--single", type=float, help=argparse.SUPPRESS)  # internal: one size, this process
+    args = parser.parse_args(argv)
+    if args.repeats < 1:
+        raise SystemExit("--repeats must be >= 1")
+    if args.single is not None:
+        print(json.dumps(_one_size(int(args.single), args.repeats)), flush=True)
+        return 0
+    rows = []
+    for size in (int(float(s)) for s in args.sizes.split(",")):
+        if size < 100:
+            raise SystemExit(f"--sizes: each N0 must be >= 100, got {size}")
+        proc = subprocess.run([sys.executable, "-m", "kinwave.interfaces.bench", "--single", str(size),
+                               "--repeats", str(args.repeats)], capture_output=True, text=True, check=True)
+        row = json.loads(proc.stdout.strip().splitlines()[-1])
+        print(json.dumps(row), flush=True)
+        rows.append(row)
+    n = np.array([r["n0"] for r in rows], dtype=float)
+    t = np.array([r["median_s"] for r in rows])
+    per_nlogn = t / (n * np.log(n))
+    summary = {
+        "bench": "interfaces", "summary": True,
+        "growth_exponent": float(np.polyfit(np.log(n), np.log(t), 1)[0]) if n.size > 1 else None,
+        "time_per_nlogn_relative_to_smallest": {str(int(k)): float(v / per_nlogn[0]) for k, v in zip(n, per_nlogn)},
+        "rss_bytes_per_interface_at_largest": rows[-1]["rss_growth_bytes_per_interface"],
+        "all_within_budget": all(r.get("within_budget", True) for r in rows),
+        "note": "one core; the machine may be shared (see loadavg_1min per row)",
+    }
+    print(json.dumps(summary), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

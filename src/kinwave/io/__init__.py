@@ -1,0 +1,1 @@
+"""Input and output that know no physics: safe writes, HDF5 checks, provenance, the data catalogue."""

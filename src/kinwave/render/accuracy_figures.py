@@ -1,0 +1,65 @@
+"""The Pareto figure of stage md_speed_vs_error: error against cost, one curve per integrator and
+error measure (kinwave.studies.md_speed_vs_error)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import NullFormatter  # noqa: E402
+
+from kinwave.io import safe_write  # noqa: E402
+
+# (panel, [(result section, field, line style, label suffix)], title)
+_MEASURES = (("trajectory", [("rms_deviation_over_radius", "-", "")], "(a) trajectory deviation / a at the horizon"),
+             ("energy", [("relative_error", "-", " balance residual"),
+                         ("dissipation_error", "--", " dissipation vs reference")],
+              "(b) energy: residual and dissipation error / dissipated energy"),
+             ("observables", [("worst", "-", "")], "(c) observable bias bound / statistical error"))
+_STYLE = {"verlet": ("tab:blue", "o"), "gear5": ("tab:red", "s")}
+
+
+def pareto(result: dict, path: str | Path) -> Path:
+    """Three panels (the measures) of error against the cost (``cost_basis``); each point
+    labelled by its dt; the recommended setting circled, the scene's current setting starred."""
+    basis = result["cost_basis"]
+    cost = {k: c[basis] for k, c in result["cost"].items()}
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.2))
+    rec = result["recommendation"]["paper_scene"]
+    cur = result["current_config"]["key"]
+    for ax, (measure, lines, title) in zip(axes, _MEASURES):
+        rows = result[measure] if measure != "observables" else result[measure]["bias"]["settings"]
+        field = lines[0][0]
+        for integ, (colour, marker) in _STYLE.items():
+            for name, style, suffix in lines:
+                pts = sorted((cost[k], r[name], r["dt"], r.get("replicas")) for k, r in rows.items()
+                             if isinstance(r, dict) and r.get("integrator") == integ and k in cost)
+                if not pts:
+                    continue
+                xs, ys, _, _ = zip(*pts)
+                ax.loglog(xs, ys, marker=marker, color=colour, ls=style, label=integ + suffix)
+                if name == field:
+                    for x, y, dt, n in pts:
+                        ax.annotate(f"{dt:.3g}" + (f" x{n}" if n else ""), (x, y), fontsize=6, xytext=(3, 3),
+                                    textcoords="offset points")
+        for k, style in ((rec["key"] if rec else None, dict(s=160, facecolors="none", edgecolors="k",
+                                                            label="recommended")),
+                         (cur, dict(s=120, marker="*", color="gold", edgecolors="k", label="conf/md_run.yaml"))):
+            if k in rows and k in cost:
+                ax.scatter([cost[k]], [rows[k][field]], zorder=5, **style)
+        if measure == "observables":
+            ax.axhline(result["recommendation"]["fraction"], color="grey", ls="--", lw=1,
+                       label="accepted below")
+        ax.xaxis.set_minor_formatter(NullFormatter())
+        ax.set_xlabel(f"cost: {basis.replace('_', ' ')} (median; shared machine)")
+        ax.set_title(title, fontsize=9)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle(f"MD speed against error, paper scene (rho0 = {result['scene']['rho0']:g}, "
+                 f"W = {result['scene']['W']:g}, L = {result['scene']['L']:g}, N = {result['scene']['N']}); "
+                 "labels: dt (s); in (c) dt x the number of independent runs", fontsize=10)
+    fig.tight_layout()
+    return safe_write.save_figure(fig, path)

@@ -1,0 +1,192 @@
+"""How the measured wave velocity U(rho0) depends on what the paper leaves open (Lee & Leibig 1994,
+paragraph after Eq. (3): "(10.0, -41 +- 2) ... (22.5, 113.0 +- 4)").
+
+Four things are varied, one at a time, about our default scene (conf/md_run.yaml):
+
+1. the disc mass m (not given in the paper). In Eqs. (1a)-(1b) the damping is gamma m_e, so m enters
+   only through k_n / m: a heavier disc has longer, deeper, more dissipative contacts;
+2. the integrator (the paper's fifth-order predictor-corrector ``gear5`` vs velocity ``verlet``);
+3. the measurement window: the steady state (kinwave.analysis.steady) vs the pattern as it forms, in short
+   windows from the uniform start;
+4. the method: peak tracking of the space-time correlation (kinwave.analysis.waves) vs following the densest
+   region along the tube, as a reader of Fig. 1 would (:func:`densest_track`).
+
+Each run also gives its own mean flow velocity and its own j(rho), so the kinetic-wave relation
+U = dj/drho (Eq. (3)) is checked inside every run.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from kinwave import md
+from kinwave.analysis import fields, flux, pooling, steady, waves
+from kinwave.md import collision
+from kinwave.md.scene import Scene
+
+
+def scaled_mass(grains: md.Grains, mass_factor: float) -> md.Grains:
+    """The discs with their mass m scaled by ``mass_factor`` (> 0), all else as given."""
+    if not mass_factor > 0:
+        raise ValueError(f"mass_factor must be > 0, got {mass_factor}")
+    return dataclasses.replace(grains, mass=grains.mass * mass_factor)
+
+
+def simulate(scene: Scene, rho0: float, seed: int, *, mass_factor: float, integrator: str,
+             n_regions: int, sample_interval: float) -> fields.Fields:
+    """One MD run from the seeded uniform start with the disc mass scaled by ``mass_factor``,
+    binned into ``n_regions`` regions every ``sample_interval`` s (kinwave.analysis.fields.from_md_run)."""
+    return fields.from_md_run(dataclasses.replace(scene, grains=scaled_mass(scene.grains, mass_factor)), rho0, seed,
+                         integrator=integrator, n_regions=n_regions, sample_interval=sample_interval)
+
+
+def contacts(grains: md.Grains, mass_factor: float, speeds: list[float]) -> list[dict[str, Any]]:
+    """What a mass factor does to a head-on contact (Eq. (1a), the damped ODE of
+    kinwave.md.collision, independent of the engine): restitution, duration and deepest overlap
+    (over the radius), disc-disc and disc-wall, at each impact speed (cm s^-1)."""
+    g = scaled_mass(grains, mass_factor)
+    out = []
+    for wall in (False, True):
+        for v in speeds:
+            c = collision.contact_ode(g, v, wall)
+            out.append({"contact": "disc-wall" if wall else "disc-disc", "speed": v, "restitution": c.restitution,
+                        "duration": c.duration, "max_overlap_over_radius": c.max_overlap / g.radius})
+    return out
+
+
+@dataclass(frozen=True)
+class DensestTrack:
+    """Speed of the densest region: ``U`` (cm s^-1), the slopes and durations of the followed
+    segments, and the fraction of the record they cover."""
+
+    U: float
+    segment_U: np.ndarray
+    segment_duration: np.ndarray
+    coverage: float
+
+
+def densest_track(density: np.ndarray, dt: float, region_length: float, *, smooth: int, max_step: float,
+                  min_duration: float) -> DensestTrack:
+    """Follow the densest region along the tube, as one follows a dark band in Fig. 1.
+
+    At each sample the density is smoothed by a periodic running mean over ``smooth`` regions (odd)
+    and the position of its maximum is refined below one region by a parabola through the maximum
+    and its neighbours. Successive positions (unwrapped across the periodic seam) belong to the same
+    band while they move by at most ``max_step`` regions per sample; a larger move means another
+    region has become the densest, and a new segment starts. U is the duration-weighted mean slope
+    of the segments lasting at least ``min_duration`` s (a least-squares line each).
+    """
+    d = np.asarray(density, dtype=np.float64)
+    if d.ndim != 2 or d.shape[1] < 3:
+        raise ValueError(f"density must have shape (T, n_regions >= 3), got {d.shape}")
+    if smooth < 1 or smooth % 2 == 0 or smooth > d.shape[1]:
+        raise ValueError(f"smooth must be an odd number of regions in 1..{d.shape[1]}, got {smooth}")
+    if not 0 < max_step < d.shape[1] / 2:
+        raise ValueError(f"max_step must be in (0, {d.shape[1] / 2}) regions per sample, got {max_step}")
+    if not min_duration >= 2 * dt:
+        raise ValueError(f"min_duration must be >= 2 samples ({2 * dt} s), got {min_duration}")
+    n = d.shape[1]
+    half = smooth // 2
+    s = sum(np.roll(d, k, axis=1) for k in range(-half, half + 1)) / smooth
+    pos = np.array([waves.peak_position(row)[0] for row in s])
+    step = (np.diff(pos) + n / 2) % n - n / 2
+    breaks = np.flatnonzero(np.abs(step) > max_step) + 1
+    slopes, durations = [], []
+    for seg_start, seg_end in zip(np.r_[0, breaks], np.r_[breaks, len(pos)]):
+        if (seg_end - seg_start - 1) * dt < min_duration:
+            continue
+        y = pos[seg_start] + np.r_[0.0, np.cumsum(step[seg_start:seg_end - 1])]
+        t = np.arange(seg_end - seg_start) * dt
+        slopes.append(np.polyfit(t, y * region_length, 1)[0])
+        durations.append(t[-1])
+    if not slopes:
+        raise ValueError(f"no densest-region segment lasts min_duration={min_duration} s")
+    sl, du = np.array(slopes), np.array(durations)
+    return DensestTrack(float(np.sum(sl * du) / du.sum()), sl, du, float(du.sum() / ((len(pos) - 1) * dt)))
+
+
+def _blockwise(values: list[float]) -> dict[str, Any]:
+    mean, err = waves.mean_and_error(np.asarray(values))
+    return {"U": float(mean), "U_err": float(err), "U_blocks": [float(v) for v in values]}
+
+
+def measure_run(f: fields.Fields, rho0: float, *, steady_cfg: dict[str, Any], n_blocks: int, max_lag: float,
+                min_correlation: float, densest: dict[str, Any], transient_windows: list[list[float]],
+                transient_max_lag: float, flux_n_blocks: int, half_width: float,
+                min_samples: int) -> dict[str, Any]:
+    """Everything one run says: U by both methods in the steady state (per block), U in the early
+    windows from the start, the mean flow velocity, and dj/drho at rho0 from the run's own j(rho)."""
+    state, kept = steady.steady_part(f, **steady_cfg)
+    dt, rl = kept.sample_interval, kept.region_length
+    corr, dens, cover = [], [], []
+    for sl in waves.blocks(len(kept.times), n_blocks):
+        corr.append(waves.track_peak(kept.density[sl], dt, rl, max_lag=max_lag,
+                                     min_correlation=min_correlation).U)
+        track = densest_track(kept.density[sl], dt, rl, **densest)
+        dens.append(track.U)
+        cover.append(track.coverage)
+    transient = []
+    for t0, t1 in transient_windows:
+        w = f.window(t0, t1)
+        u_corr = waves.track_peak(w.density, dt, rl, max_lag=transient_max_lag, min_correlation=min_correlation).U
+        u_dens = densest_track(w.density, dt, rl, **densest).U
+        transient.append({"window": [t0, t1], "U_correlation": u_corr, "U_densest": u_dens,
+                          "v_mean": float(w.centre_of_mass_velocity().mean())})
+    v = kept.centre_of_mass_velocity()
+    v_mean, v_err = flux.batch_means_ratio(v, np.ones(len(v)), n_blocks)
+    curve = flux.flux_density(kept, n_blocks=flux_n_blocks)
+    slope, slope_err = pooling.slope_or_nan(curve, rho0, half_width, min_samples)
+    correlation = _blockwise(corr)
+    return {"steady_state": state.as_dict(), "correlation": correlation,
+            "densest": {**_blockwise(dens), "coverage": float(np.mean(cover))},
+            "transient": transient, "v_mean": float(v_mean), "v_mean_err": float(v_err),
+            "slope": slope, "slope_err": slope_err,
+            "kinetic_z": float((correlation["U"] - slope) / np.hypot(correlation["U_err"], slope_err)),
+            "flux": curve.as_dict()}
+
+
+def pool_point(runs: list[dict[str, Any]], rho0: float, *, half_width: float, min_samples: int) -> dict[str, Any]:
+    """One (variant, rho0) point from its seeds: U by both methods from all (seed, block) estimates,
+    the mean flow velocity (seed mean, error from the per-seed errors), dj/drho from the pooled
+    j(rho), and the early-window speeds (mean and seed-to-seed error)."""
+    corr = pooling.pooled_speed([r["correlation"] for r in runs])
+    dens = pooling.pooled_speed([r["densest"] for r in runs])
+    v = np.array([r["v_mean"] for r in runs])
+    v_err = np.array([r["v_mean_err"] for r in runs])
+    curve = pooling.pool_curves([r["flux"] for r in runs])
+    slope, slope_err = pooling.slope_or_nan(curve, rho0, half_width, min_samples)
+    transient = []
+    for k, win in enumerate(runs[0]["transient"]):
+        row: dict[str, Any] = {"window": win["window"]}
+        for key in ("U_correlation", "U_densest", "v_mean"):
+            m, e = waves.mean_and_error(np.array([r["transient"][k][key] for r in runs]))
+            row[key], row[key + "_err"] = float(m), float(e)
+        transient.append(row)
+    return {"U": corr["U"], "U_err": corr["U_err"], "U_densest": dens["U"], "U_densest_err": dens["U_err"],
+            "densest_coverage": float(np.mean([r["densest"]["coverage"] for r in runs])),
+            "v_mean": float(v.mean()), "v_mean_err": float(np.sqrt(np.sum(v_err**2)) / len(v)),
+            "slope": slope, "slope_err": slope_err,
+            "kinetic_z": float((corr["U"] - slope) / np.hypot(corr["U_err"], slope_err)),
+            "run_kinetic_z": [r["kinetic_z"] for r in runs],
+            "steady_state_times": [r["steady_state"]["time"] for r in runs],
+            "transient": transient}
+
+
+def paper_scale(points: dict[str, dict[str, Any]], paper_u: dict[str, list[float]]) -> dict[str, Any]:
+    """Is the paper's U a common multiple of ours? The factor s = U_paper / U at each rho0 (errors
+    propagated from both), and z = (s_1 - s_2) / combined error between the first two rho0 (NaN for one rho0): a
+    change of time or velocity scale multiplies every U by the same s (z ~ 0), a change of the
+    physics in general does not."""
+    ratios = {}
+    for key, p in points.items():
+        up, ue = paper_u[key]
+        s = up / p["U"]
+        ratios[key] = {"s": s, "s_err": abs(s) * float(np.hypot(ue / up, p["U_err"] / p["U"]))}
+    if len(ratios) < 2:
+        return {"ratios": ratios, "z_common": float("nan")}
+    a, b = list(ratios.values())[:2]
+    return {"ratios": ratios, "z_common": float((a["s"] - b["s"]) / np.hypot(a["s_err"], b["s_err"]))}
