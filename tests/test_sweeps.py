@@ -150,3 +150,27 @@ def test_slurm_launcher_config_takes_partition_from_the_environment(monkeypatch,
     assert launcher._target_.endswith("SlurmLauncher")
     assert launcher.partition == partition and launcher.account == "granular"
     assert launcher.cpus_per_task == 1 and launcher.mem_gb >= 1 and launcher.timeout_min >= 60
+
+
+def _idle_slurm_node() -> str | None:
+    """Why a real Slurm cluster cannot be used here, or None when one has an idle node."""
+    if shutil.which("sbatch") is None or shutil.which("sinfo") is None:
+        return "no Slurm client tools (sbatch, sinfo): run scripts/slurm_localhost.sh as root"
+    proc = subprocess.run(["sinfo", "-h", "-o", "%T"], capture_output=True, text=True)
+    if proc.returncode != 0 or "idle" not in proc.stdout.split():
+        return f"no idle Slurm node (sinfo: {proc.stdout.strip() or proc.stderr.strip()}): run scripts/slurm_localhost.sh as root"
+    return None
+
+
+@pytest.mark.skipif(_idle_slurm_node() is not None, reason=str(_idle_slurm_node()))
+def test_slurm_sweep_on_a_real_single_node_cluster(tmp_path):
+    """The same sweep through the real sbatch/srun of a Slurm cluster on this machine
+    (scripts/slurm_localhost.sh; .ci/run starts it): submitit submits one job array, slurmd runs
+    the four jobs, and their outputs come back registered with each job's parameters."""
+    root = copy_project(tmp_path)
+    run_sweep(root, "slurm", "hydra.launcher.mem_gb=1", "hydra.launcher.timeout_min=10")
+    check_one_registered_output_per_job(root)
+    logs = sorted((root / ".hydra_runs" / STAGE).glob("multirun-*/.submitit/*/*_log.out"))
+    assert len(logs) == len(jobs()), logs
+    job_ids = {p.name.split("_")[0] for p in logs}
+    assert len(job_ids) == 1, f"expected one job array, got {job_ids}"  # array tasks share the job id
