@@ -14,7 +14,7 @@ def test_bench_prints_speeds_and_ratios(capsys: pytest.CaptureFixture[str]) -> N
     engines = "kinwave-verlet,lammps" if lammps.find_lammps() else "kinwave-verlet"
     code = bench.main(["--sizes", "375", "--steps", "20", "--repeats", "1", "--warmup-time", "0.005",
                        "--engines", engines, "--thread-min-size", "375", "--threads", "1",
-                       "--particle-steps", "3750", "--no-install"])
+                       "--particle-steps", "3750"])
     rows = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
     assert code == 0
     by_engine = {r["engine"]: r for r in rows}
@@ -43,7 +43,7 @@ def test_missing_lammps_is_reported_not_hidden(capsys: pytest.CaptureFixture[str
                                                monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("KINWAVE_LMP", "/nonexistent/lmp")
     code = bench.main(["--sizes", "375", "--steps", "10", "--repeats", "1", "--warmup-time", "0",
-                       "--engines", "kinwave-verlet,lammps", "--no-install"])
+                       "--engines", "kinwave-verlet,lammps"])
     rows = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
     assert code == 1
     assert rows[0] == {"engine": "lammps", "error": lammps.INSTALL_HINT}
@@ -55,3 +55,41 @@ def test_warm_up_is_capped_by_the_particle_step_budget() -> None:
     assert state.step == 200  # 0.01 s of dt = 5e-5, no cap
     _, _, state = bench.flowing_state(375, warmup_time=0.01, seed=0, warmup_particle_steps=375 * 30)
     assert state.step == 30
+
+
+def test_every_variant_is_compiled_before_it_is_timed(capsys: pytest.CaptureFixture[str],
+                                                       monkeypatch: pytest.MonkeyPatch) -> None:
+    """A cold numba cache must not be timed: each integrator and thread count first runs
+    COMPILE_STEPS untimed steps, then its timed repeats."""
+    calls: list[tuple[str, int, int]] = []
+    real = bench._time_kinwave
+
+    def spy(integrator: str, threads: int = 1):
+        timed = real(integrator, threads)
+
+        def wrapped(state, tube, grains, steps):
+            calls.append((integrator, threads, steps))
+            return timed(state, tube, grains, steps)
+        return wrapped
+
+    monkeypatch.setattr(bench, "_time_kinwave", spy)
+    assert bench.main(["--sizes", "375", "--steps", "20", "--repeats", "2", "--warmup-time", "0",
+                       "--engines", "kinwave-verlet,kinwave-gear5", "--thread-min-size", "375",
+                       "--threads", "1,2", "--particle-steps", "3750"]) == 0
+    variants = {(i, t) for i, t, _ in calls}
+    assert variants == {("verlet", 1), ("gear5", 1), ("verlet", 2), ("gear5", 2)}
+    for variant in variants:
+        assert [s for i, t, s in calls if (i, t) == variant] == [bench.COMPILE_STEPS, 20, 20], variant
+
+
+def test_lammps_is_never_installed_unless_asked(capsys: pytest.CaptureFixture[str],
+                                                monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("KINWAVE_LMP", "/nonexistent/lmp")
+    monkeypatch.setattr(bench.lammps, "find_lammps", lambda: None)
+
+    def no_install(*args, **kwargs):
+        raise AssertionError(f"bench ran {args} without --install-lammps")
+
+    monkeypatch.setattr(bench.subprocess, "run", no_install)
+    assert bench.main(["--sizes", "375", "--steps", "10", "--repeats", "1", "--warmup-time", "0",
+                       "--engines", "lammps"]) == 1

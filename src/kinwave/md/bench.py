@@ -5,9 +5,11 @@ k_n = 1e6, gamma_n = gamma_s = 5e2, dt = 5e-5, with L = N / (rho0 W) for each si
 paper's L = 15). Each size starts from one seeded initial state, flowed by our engine for
 ``--warmup-time`` (1 s, the steady flow) or at most ``--warmup-particle-steps`` (so large tubes are
 timed earlier in their flow; the row's ``start_time`` says when), so both engines are timed in a
-flowing, colliding state and numba has compiled; then every
+flowing, colliding state; every kinwave variant (integrator, thread count) then runs a few untimed
+steps, so that numba's compilation (or the loading of its cache) is never timed; then every
 engine runs the same ``steps`` from that same state, ``--repeats`` times, interleaved (A B A B ...,
-so a load change on the shared machine hits both), and the median time is reported.
+so a load change on the shared machine hits both), and the median time is reported. LAMMPS is
+installed (Debian package, as root) only when asked with ``--install-lammps``.
 
 Timed: our engine, the wall time of one ``kinwave.md.run`` call (Python dispatch included, sampling
 only the last step); LAMMPS, its own "Loop time" (start-up, data-file reading and set-up excluded,
@@ -43,6 +45,8 @@ DEFAULT_SIZES = (375, 3750, 37500, 375000)
 ENGINES = ("kinwave-verlet", "kinwave-gear5", "lammps")
 # Initial velocity spread (cm/s) of the bench's start; any small value starts the flow (contract).
 VELOCITY_SCALE = 10.0
+# Untimed steps of every kinwave variant before timing: enough to call every compiled kernel once.
+COMPILE_STEPS = 10
 
 
 def default_steps(n_particles: int, particle_steps: float) -> int:
@@ -118,7 +122,8 @@ def _parse(argv: list[str]) -> argparse.Namespace:
                    help="time the threaded time loop and force kernel for sizes N >= this")
     p.add_argument("--skin", type=float, default=lammps.DEFAULT_SKIN, help="LAMMPS neighbour skin (cm)")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--no-install", action="store_true", help="never try to install LAMMPS")
+    p.add_argument("--install-lammps", action="store_true",
+                   help="install the Debian package lammps if lmp is absent (root with apt-get only)")
     args = p.parse_args(argv)
     args.sizes = [int(s) for s in args.sizes.split(",") if s]
     args.engines = [e for e in args.engines.split(",") if e]
@@ -137,7 +142,7 @@ def main(argv: list[str]) -> int:
     timers = {e: _time_kinwave(e.removeprefix("kinwave-")) for e in args.engines if e != "lammps"}
     missing_lammps = False
     if "lammps" in args.engines:
-        if ensure_lammps(install=not args.no_install) is None:
+        if ensure_lammps(install=args.install_lammps) is None:
             missing_lammps = True
             print(json.dumps({"engine": "lammps", "error": lammps.INSTALL_HINT}), flush=True)
         else:
@@ -153,6 +158,9 @@ def main(argv: list[str]) -> int:
                     if e != "lammps" and n >= args.thread_min_size for t in args.threads if t > 1}
         for engine in threaded:
             seconds[engine], info[engine] = [], []
+        for engine, timed in (timers | threaded).items():  # compile (or load the cache) untimed
+            if engine != "lammps":
+                timed(state, tube, grains, COMPILE_STEPS)
         for _ in range(args.repeats):
             for engine, timed in (timers | threaded).items():
                 s, extra = timed(state, tube, grains, steps)
