@@ -205,10 +205,9 @@ def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
         take()
     bar = None
     if progress:
-        from tqdm import tqdm
+        from kinwave.io.progress import Progress
 
-        bar = tqdm(total=n_steps, unit="step", unit_scale=True, dynamic_ncols=True,
-                   desc=f"MD {integrator} t=0.000 s")
+        bar = Progress(n_steps, label=f"MD {integrator}", unit="step")
     threads_before = numba.get_num_threads()
     try:
         numba.set_num_threads(threads)
@@ -218,8 +217,7 @@ def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
             st.step += done
             st.time = origin + st.step * dt
             if bar is not None:
-                bar.update(done)
-                bar.set_description(f"MD {integrator} t={st.time:.3f} s", refresh=False)
+                bar.update(done, note=f"t = {st.time:.3f} s")
             if done < chunk:
                 raise BlowUpError(_blow_up_message(ws, st.step, st.time, dt))
             if st.step % sample_every == 0:
