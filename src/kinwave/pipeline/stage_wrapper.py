@@ -211,6 +211,44 @@ def run_stage(name: str, fn: Callable[[DictConfig, Outputs], None], cfg: DictCon
     return finals
 
 
+def _own_text(text: str) -> str:
+    """A config file's text without its ``defaults:`` list and Hydra package header."""
+    lines, skipping = [], False
+    for line in text.splitlines():
+        if line.startswith("# @package"):
+            continue
+        if line.startswith("defaults:"):
+            skipping = True
+            continue
+        if skipping and (line.startswith("  -") or line.startswith("- ")):
+            continue
+        skipping = False
+        lines.append(line)
+    return "\n".join(lines).strip("\n")
+
+
+def stage_help(name: str, conf_dir: Path, config_name: str) -> str:
+    """``--help`` of a stage: its own parameters with their meaning and units, as its config file
+    states them (the comments), and those of the config groups it includes; Hydra's own options are
+    under ``--hydra-help``. Reads text only: nothing is composed, computed or imported."""
+    import yaml
+
+    path = conf_dir / f"{config_name}.yaml"
+    text = path.read_text()
+    parts = [f"stage {name}: python stages/{name}.py [key=value ...]   (-m key=a,b ...: a Hydra sweep)",
+             f"Hydra's own options: --hydra-help. The parameters, from conf/{config_name}.yaml:", "",
+             _own_text(text)]
+    for item in (yaml.safe_load(text) or {}).get("defaults", []):
+        if not isinstance(item, str) or item == "_self_" or item.startswith(("base/", "hydra/")):
+            continue
+        group, _, package = item.partition("@")
+        group_file = conf_dir / f"{group}.yaml"
+        if group_file.is_file():
+            parts += ["", f"{package or group.split('/')[-1]}: (conf/{group}.yaml)",
+                      "\n".join("  " + line for line in _own_text(group_file.read_text()).splitlines())]
+    return "\n".join(parts) + "\n"
+
+
 def stage(name: str, config_name: str | None = None) -> Callable[[Callable[[DictConfig, Outputs], None]],
                                                                  Callable[[], None]]:
     """Make ``fn(cfg, out)`` a Hydra app reading ``conf/<config_name>.yaml`` (default: ``name``)
@@ -226,7 +264,15 @@ def stage(name: str, config_name: str | None = None) -> Callable[[Callable[[Dict
 
         # Hydra names the job (hydra.job.name, the .hydra_runs/ folder) after the task's module.
         task.__module__ = f"stages.{name}"
-        main = hydra.main(config_path=str(conf_dir), config_name=config_name or name, version_base="1.3")(task)
-        return functools.wraps(fn)(main)
+        hydra_main = hydra.main(config_path=str(conf_dir), config_name=config_name or name, version_base="1.3")(task)
+
+        @functools.wraps(fn)
+        def main() -> None:
+            if any(arg in ("--help", "-h") for arg in sys.argv[1:]):
+                sys.stdout.write(stage_help(name, conf_dir, config_name or name))
+                return
+            hydra_main()
+
+        return main
 
     return decorate
