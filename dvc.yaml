@@ -1,68 +1,102 @@
-# The replication pipeline. `make paper` runs `dvc repro`, which runs the stages below.
-# Each stage is a thin Hydra app in stages/ called with explicit output paths; its config file,
-# code and input data are declared as deps so that editing one config reruns only what it affects.
-# Each stage's block sits between its own `# >>> name` / `# <<< name` markers.
+# The replication pipeline. `make paper` runs `dvc repro`, which runs the stages below in data-flow
+# order: MD -> analysis -> tables and studies -> continuum -> interfaces -> report -> metrics.
+#
+# Each stage is a thin Hydra app in stages/ called with explicit output paths. Its dependencies are
+# declared by folder so that none can be forgotten: every subpackage of src/kinwave/ the stage script
+# imports (directly or through other modules; tests/test_dvc_deps.py checks it), plus src/kinwave/io,
+# src/kinwave/pipeline, the package's __init__.py and numba_cache.py, the stage script, its config
+# files (the one it names and every one its `defaults:` list composes) and conf/base. `.dvcignore`
+# keeps byte code out of the folder hashes.
+#
+# `params:` names the config keys that set a stage's numbers, so that `dvc exp show`, `dvc params
+# diff` and experiments see them:  dvc exp run -S 'conf/interfaces.yaml:n0=2000'
+# The sweep's rho0 grid and seeds are read once, from conf/sweep.yaml.
+vars:
+  - conf/sweep.yaml
+
 stages:
-  # >>> bagnold
-  bagnold:
-    cmd: python stages/bagnold.py out_dir=data/bagnold figures_dir=paper_figures
+  md_paper:
+    # The paper's MD scene of Figs 1-2 (rho0 = 25, W = 1, L = 15, dt = 5e-5), 30 s simulated.
+    cmd: python stages/md_run.py out_dir=data/md/paper progress=false
     deps:
-      - stages/bagnold.py
-      - conf/bagnold.yaml
-      - conf/base/hydra.yaml
-      - src/kinwave/continuum/closure.py
-      - src/kinwave/continuum/stability.py
-      - src/kinwave/continuum/solver.py
-      - src/kinwave/continuum/calibration.py
-      - src/kinwave/continuum/study.py
-      - src/kinwave/render/continuum_figures.py
-      - src/kinwave/io/safe_write.py
-      - src/kinwave/pipeline/stage_wrapper.py
-      - src/kinwave/io/catalog.py
-      - paper_figures/flux_density.json
-      - paper_figures/wave_velocity.csv
+      - stages/md_run.py
+      - conf/md_run.yaml
+      - conf/base
+      - src/kinwave/__init__.py
+      - src/kinwave/numba_cache.py
+      - src/kinwave/md
+      - src/kinwave/io
+      - src/kinwave/pipeline
+    params:
+      - conf/md_run.yaml:
+          - seed
+          - rho0
+          - duration
+          - sample_interval
+          - dt
+          - integrator
+          - tube
+          - grains
+          - init
+          - engine
     outs:
-      - paper_figures/bagnold.json:
-          cache: false
-      - paper_figures/bagnold.json.catalog.json:
-          cache: false
-      - paper_figures/bagnold_tables.md:
-          cache: false
-      - paper_figures/bagnold_tables.md.catalog.json:
-          cache: false
-      - paper_figures/bagnold_flux_fit.png:
-          cache: false
-      - paper_figures/bagnold_flux_fit.png.catalog.json:
-          cache: false
-      - paper_figures/bagnold_wave_speed.png:
-          cache: false
-      - paper_figures/bagnold_wave_speed.png.catalog.json:
-          cache: false
-      - paper_figures/bagnold_dispersion.png:
-          cache: false
-      - paper_figures/bagnold_dispersion.png.catalog.json:
-          cache: false
-      - paper_figures/bagnold_stability.png:
-          cache: false
-      - paper_figures/bagnold_stability.png.catalog.json:
-          cache: false
-      - paper_figures/bagnold_solver_speed_vs_error.png:
-          cache: false
-      - paper_figures/bagnold_solver_speed_vs_error.png.catalog.json:
-          cache: false
-  # <<< bagnold
-  # >>> analysis
+      - data/md/paper/trajectory.h5
+      - data/md/paper/trajectory.h5.catalog.json
+      - data/md/paper/final_state.npz
+      - data/md/paper/final_state.npz.catalog.json
+
+  md_sweep:
+    # The MD runs of the wave-velocity sweep: the paper scene at each rho0, each seed.
+    matrix:
+      rho0: ${rho0}
+      seed: ${seeds}
+    # paths containing '=' are quoted for Hydra's override parser (the shell passes the single quotes on)
+    cmd: >-
+      python stages/md_run.py --config-name md_sweep rho0=${item.rho0} seed=${item.seed} progress=false
+      "out_dir='data/md/rho0=${item.rho0}/seed=${item.seed}'"
+    deps:
+      - stages/md_run.py
+      - conf/md_run.yaml
+      - conf/md_sweep.yaml
+      - conf/base
+      - src/kinwave/__init__.py
+      - src/kinwave/numba_cache.py
+      - src/kinwave/md
+      - src/kinwave/io
+      - src/kinwave/pipeline
+    params:
+      - conf/md_run.yaml:
+          - sample_interval
+          - dt
+          - integrator
+          - tube
+          - grains
+          - init
+          - engine
+      - conf/md_sweep.yaml:
+          - duration
+    outs:
+      - data/md/rho0=${item.rho0}/seed=${item.seed}
+
   bin_fields:
     cmd: python stages/bin_fields.py trajectory=data/md/paper/trajectory.h5 out_dir=data/bin_fields figures_dir=paper_figures
     deps:
       - stages/bin_fields.py
       - conf/bin_fields.yaml
       - conf/analysis/fields.yaml
-      - conf/base/hydra.yaml
-      - src/kinwave/analysis/fields.py
-      - src/kinwave/render/md_figures.py
-      - src/kinwave/md/h5md.py
+      - conf/base
+      - src/kinwave/__init__.py
+      - src/kinwave/numba_cache.py
+      - src/kinwave/md
+      - src/kinwave/analysis
+      - src/kinwave/render
+      - src/kinwave/io
+      - src/kinwave/pipeline
       - data/md/paper/trajectory.h5
+    params:
+      - conf/bin_fields.yaml:
+          - fig1
+      - conf/analysis/fields.yaml:
     outs:
       - data/bin_fields
       - paper_figures/fig1_fields.png:
@@ -73,18 +107,29 @@ stages:
           cache: false
       - paper_figures/fig1_fields_color.png.catalog.json:
           cache: false
+
   flux_density:
     cmd: python stages/flux_density.py fields_file=data/bin_fields/fields.h5 out_dir=data/flux_density figures_dir=paper_figures
     deps:
       - stages/flux_density.py
       - conf/flux_density.yaml
       - conf/analysis/steady.yaml
-      - conf/base/hydra.yaml
-      - src/kinwave/analysis/fields.py
-      - src/kinwave/analysis/steady.py
-      - src/kinwave/analysis/flux.py
-      - src/kinwave/render/md_figures.py
+      - conf/base
+      - src/kinwave/__init__.py
+      - src/kinwave/numba_cache.py
+      - src/kinwave/md
+      - src/kinwave/analysis
+      - src/kinwave/render
+      - src/kinwave/io
+      - src/kinwave/pipeline
       - data/bin_fields/fields.h5
+    params:
+      - conf/flux_density.yaml:
+          - flux
+          - paper_window
+          - extremum
+          - blocking_check
+      - conf/analysis/steady.yaml:
     outs:
       - paper_figures/flux_density.json:
           cache: false
@@ -94,36 +139,12 @@ stages:
           cache: false
       - paper_figures/fig2_flux_density.png.catalog.json:
           cache: false
-  md_sweep:
-    matrix:
-      rho0: [10.0, 15.0, 18.7, 22.5, 25.0]
-      seed: [0, 1, 2, 3]
-    # paths containing '=' are quoted for Hydra's override parser (the shell passes the single quotes on)
-    cmd: >-
-      python stages/md_run.py --config-name md_sweep rho0=${item.rho0} seed=${item.seed} progress=false
-      "out_dir='data/md/rho0=${item.rho0}/seed=${item.seed}'"
-    deps:
-      - stages/md_run.py
-      - conf/md_run.yaml
-      - conf/md_sweep.yaml
-      - conf/base/hydra.yaml
-      - src/kinwave/md/__init__.py
-      - src/kinwave/md/params.py
-      - src/kinwave/md/state.py
-      - src/kinwave/md/init.py
-      - src/kinwave/md/forces.py
-      - src/kinwave/md/neighbours.py
-      - src/kinwave/md/integrators.py
-      - src/kinwave/md/engine.py
-      - src/kinwave/md/h5md.py
-      - src/kinwave/md/checkpoint.py
-      - src/kinwave/pipeline/stage_wrapper.py
-    outs:
-      - data/md/rho0=${item.rho0}/seed=${item.seed}
+
   wave_velocity:
+    # U(rho0) of one MD run of the sweep (paragraph after Eq. (3)).
     matrix:
-      rho0: [10.0, 15.0, 18.7, 22.5, 25.0]
-      seed: [0, 1, 2, 3]
+      rho0: ${rho0}
+      seed: ${seeds}
     cmd: >-
       python stages/wave_velocity.py rho0=${item.rho0} seed=${item.seed}
       "trajectory='data/md/rho0=${item.rho0}/seed=${item.seed}/trajectory.h5'"
@@ -131,28 +152,47 @@ stages:
     deps:
       - stages/wave_velocity.py
       - conf/wave_velocity.yaml
+      - conf/md_sweep.yaml
+      - conf/md_run.yaml
       - conf/analysis
-      - conf/base/hydra.yaml
-      - src/kinwave/analysis/fields.py
-      - src/kinwave/analysis/steady.py
-      - src/kinwave/analysis/flux.py
-      - src/kinwave/analysis/waves.py
-      - src/kinwave/md/h5md.py
+      - conf/base
+      - src/kinwave/__init__.py
+      - src/kinwave/numba_cache.py
+      - src/kinwave/md
+      - src/kinwave/analysis
+      - src/kinwave/io
+      - src/kinwave/pipeline
       - data/md/rho0=${item.rho0}/seed=${item.seed}/trajectory.h5
+    params:
+      - conf/wave_velocity.yaml:
+          - max_lag_check
+          - flux_n_blocks
+      - conf/analysis/fields.yaml:
+      - conf/analysis/steady.yaml:
+      - conf/analysis/waves.yaml:
     outs:
       - data/wave_velocity/rho0=${item.rho0}/seed=${item.seed}
+
   wave_velocity_table:
+    # U(rho0) pooled over seeds against dj/drho (Eq. (3)) and the paper's four values.
     cmd: python stages/wave_velocity_table.py flux_density=paper_figures/flux_density.json out_dir=data/wave_velocity_table figures_dir=paper_figures
     deps:
       - stages/wave_velocity_table.py
       - conf/wave_velocity_table.yaml
-      - conf/base/hydra.yaml
-      - src/kinwave/analysis/pooling.py
-      - src/kinwave/analysis/flux.py
-      - src/kinwave/analysis/waves.py
-      - src/kinwave/render/md_figures.py
+      - conf/base
+      - src/kinwave/__init__.py
+      - src/kinwave/numba_cache.py
+      - src/kinwave/md
+      - src/kinwave/analysis
+      - src/kinwave/render
+      - src/kinwave/io
+      - src/kinwave/pipeline
       - paper_figures/flux_density.json
       - data/wave_velocity
+    params:
+      - conf/wave_velocity_table.yaml:
+          - slope
+          - agreement_sigma
     outs:
       - paper_figures/wave_velocity.csv:
           cache: false
@@ -182,50 +222,192 @@ stages:
           cache: false
       - paper_figures/dispersion.png.catalog.json:
           cache: false
-  # <<< analysis
-  # >>> md_paper
-  md_paper:
-    # The paper's MD scene of Figs 1-2 (rho0 = 25, W = 1, L = 15, dt = 5e-5), 30 s simulated.
-    cmd: python stages/md_run.py out_dir=data/md/paper progress=false
+
+  wave_sensitivity:
+    # Why our U differs from the paper's: disc mass, integrator, window, method.
+    cmd: python stages/wave_sensitivity.py out_dir=data/wave_sensitivity figures_dir=paper_figures
     deps:
-      - stages/md_run.py
+      - stages/wave_sensitivity.py
+      - conf/wave_sensitivity.yaml
+      - conf/md_sweep.yaml
       - conf/md_run.yaml
-      - conf/base/hydra.yaml
-      - src/kinwave/md/__init__.py
-      - src/kinwave/md/params.py
-      - src/kinwave/md/state.py
-      - src/kinwave/md/init.py
-      - src/kinwave/md/forces.py
-      - src/kinwave/md/neighbours.py
-      - src/kinwave/md/integrators.py
-      - src/kinwave/md/engine.py
-      - src/kinwave/md/h5md.py
-      - src/kinwave/md/checkpoint.py
-      - src/kinwave/pipeline/stage_wrapper.py
+      - conf/analysis
+      - conf/base
+      - src/kinwave/__init__.py
+      - src/kinwave/numba_cache.py
+      - src/kinwave/md
+      - src/kinwave/analysis
+      - src/kinwave/studies
+      - src/kinwave/render
+      - src/kinwave/io
+      - src/kinwave/pipeline
+    params:
+      - conf/wave_sensitivity.yaml:
+          - seeds
+          - rho0s
+          - md
+          - variants
+          - contact_speeds
+          - transient_windows
+          - transient_max_lag
+          - densest
+          - flux_n_blocks
+          - slope
+      - conf/md_run.yaml:
+          - sample_interval
+          - dt
+          - integrator
+          - tube
+          - grains
+          - init
+          - engine
+      - conf/analysis/fields.yaml:
+      - conf/analysis/steady.yaml:
+      - conf/analysis/waves.yaml:
     outs:
-      - data/md/paper/trajectory.h5
-      - data/md/paper/trajectory.h5.catalog.json
-      - data/md/paper/final_state.npz
-      - data/md/paper/final_state.npz.catalog.json
-  # <<< md_paper
-  # >>> interfaces
+      - paper_figures/wave_sensitivity.json:
+          cache: false
+      - paper_figures/wave_sensitivity.json.catalog.json:
+          cache: false
+      - paper_figures/wave_sensitivity.md:
+          cache: false
+      - paper_figures/wave_sensitivity.md.catalog.json:
+          cache: false
+      - paper_figures/wave_sensitivity.png:
+          cache: false
+      - paper_figures/wave_sensitivity.png.catalog.json:
+          cache: false
+
+  md_speed_vs_error:
+    # Velocity Verlet and Gear-5 on the paper scene at a range of dt: error three ways against cost,
+    # the Pareto figure and the recommended integrator and dt per scene.
+    cmd: python stages/md_speed_vs_error.py out_dir=data/md_speed_vs_error figures_dir=paper_figures
+    deps:
+      - stages/md_speed_vs_error.py
+      - conf/md_speed_vs_error.yaml
+      - conf/md_run.yaml
+      - conf/base
+      - src/kinwave/__init__.py
+      - src/kinwave/numba_cache.py
+      - src/kinwave/md
+      - src/kinwave/analysis
+      - src/kinwave/studies
+      - src/kinwave/render
+      - src/kinwave/io
+      - src/kinwave/pipeline
+    params:
+      - conf/md_speed_vs_error.yaml:
+          - integrators
+          - dts
+          - warmup
+          - stability
+          - trajectory
+          - energy
+          - observables
+          - cost
+          - recommendation
+      - conf/md_run.yaml:
+          - seed
+          - rho0
+          - duration
+          - dt
+          - integrator
+          - tube
+          - grains
+          - init
+          - engine
+    outs:
+      - paper_figures/md_speed_vs_error.json:
+          cache: false
+      - paper_figures/md_speed_vs_error.json.catalog.json:
+          cache: false
+      - paper_figures/md_speed_vs_error.png:
+          cache: false
+      - paper_figures/md_speed_vs_error.png.catalog.json:
+          cache: false
+
+  bagnold:
+    # The Bagnold continuum, Eqs. (4)-(7): calibrated on the MD j(rho), U(rho0), stability, FV check.
+    cmd: python stages/bagnold.py out_dir=data/bagnold figures_dir=paper_figures
+    deps:
+      - stages/bagnold.py
+      - conf/bagnold.yaml
+      - conf/base
+      - src/kinwave/__init__.py
+      - src/kinwave/numba_cache.py
+      - src/kinwave/continuum
+      - src/kinwave/render
+      - src/kinwave/io
+      - src/kinwave/pipeline
+      - paper_figures/flux_density.json
+      - paper_figures/wave_velocity.csv
+    params:
+      - conf/bagnold.yaml:
+          - physics
+          - closure
+          - inputs
+          - fit
+          - sensitivity
+          - stability
+          - solver
+    outs:
+      - paper_figures/bagnold.json:
+          cache: false
+      - paper_figures/bagnold.json.catalog.json:
+          cache: false
+      - paper_figures/bagnold_tables.md:
+          cache: false
+      - paper_figures/bagnold_tables.md.catalog.json:
+          cache: false
+      - paper_figures/bagnold_flux_fit.png:
+          cache: false
+      - paper_figures/bagnold_flux_fit.png.catalog.json:
+          cache: false
+      - paper_figures/bagnold_wave_speed.png:
+          cache: false
+      - paper_figures/bagnold_wave_speed.png.catalog.json:
+          cache: false
+      - paper_figures/bagnold_dispersion.png:
+          cache: false
+      - paper_figures/bagnold_dispersion.png.catalog.json:
+          cache: false
+      - paper_figures/bagnold_stability.png:
+          cache: false
+      - paper_figures/bagnold_stability.png.catalog.json:
+          cache: false
+      - paper_figures/bagnold_solver_speed_vs_error.png:
+          cache: false
+      - paper_figures/bagnold_solver_speed_vs_error.png.catalog.json:
+          cache: false
+
   interfaces:
     # The interface model (last third of the paper): Fig 3, Fig 4, interfaces.json, speed vs error.
     cmd: python stages/interfaces.py out_dir=data/interfaces figures_dir=paper_figures
     deps:
       - stages/interfaces.py
       - conf/interfaces.yaml
-      - conf/base/hydra.yaml
-      - src/kinwave/interfaces/model.py
-      - src/kinwave/interfaces/kernel.py
-      - src/kinwave/interfaces/theory.py
-      - src/kinwave/interfaces/march.py
-      - src/kinwave/interfaces/ensemble.py
-      - src/kinwave/render/interfaces_figures.py
-      - src/kinwave/io/safe_write.py
-      - src/kinwave/io/catalog.py
-      - src/kinwave/io/provenance.py
-      - src/kinwave/pipeline/stage_wrapper.py
+      - conf/base
+      - src/kinwave/__init__.py
+      - src/kinwave/numba_cache.py
+      - src/kinwave/interfaces
+      - src/kinwave/render
+      - src/kinwave/io
+      - src/kinwave/pipeline
+    params:
+      - conf/interfaces.yaml:
+          - seed
+          - length
+          - j0
+          - r
+          - rho_min
+          - rho_max
+          - n0
+          - fig3
+          - contrast
+          - slope
+          - late
+          - count
+          - march
     outs:
       - data/interfaces
       - paper_figures/fig3_interfaces.png:
@@ -244,19 +426,18 @@ stages:
           cache: false
       - paper_figures/interfaces_speed_vs_error.png.catalog.json:
           cache: false
-  # <<< interfaces
-  # >>> report
+
   report:
     # The replication report: every row of conf/report.yaml filled from the outputs below.
     cmd: python stages/report.py out_dir=data/report figures_dir=paper_figures
     deps:
       - stages/report.py
       - conf/report.yaml
-      - conf/base/hydra.yaml
-      - src/kinwave/pipeline/report.py
-      - src/kinwave/io/catalog.py
-      - src/kinwave/io/safe_write.py
-      - src/kinwave/pipeline/stage_wrapper.py
+      - conf/base
+      - src/kinwave/__init__.py
+      - src/kinwave/numba_cache.py
+      - src/kinwave/io
+      - src/kinwave/pipeline
       - paper_figures/interfaces.json
       - paper_figures/interfaces.json.catalog.json
       - paper_figures/flux_density.json
@@ -281,6 +462,9 @@ stages:
       - paper_figures/fig3_interfaces.png.catalog.json
       - paper_figures/fig4_contrast.png
       - paper_figures/fig4_contrast.png.catalog.json
+    params:
+      - conf/report.yaml:
+          - agreement_sigma
     outs:
       - paper_figures/REPORT.md:
           cache: false
@@ -294,73 +478,70 @@ stages:
           cache: false
       - paper_figures/REPORT.json.catalog.json:
           cache: false
-  # <<< report
-  # >>> wave_sensitivity
-  wave_sensitivity:
-    cmd: python stages/wave_sensitivity.py out_dir=data/wave_sensitivity figures_dir=paper_figures
+
+  metrics:
+    # The report's numbers as one flat metrics file, and the data of the `plots:` below.
+    cmd: python stages/metrics.py out_dir=data/metrics figures_dir=paper_figures
     deps:
-      - stages/wave_sensitivity.py
-      - conf/wave_sensitivity.yaml
-      - conf/md_sweep.yaml
-      - conf/md_run.yaml
-      - conf/analysis/fields.yaml
-      - conf/analysis/steady.yaml
-      - conf/analysis/waves.yaml
-      - conf/base/hydra.yaml
-      - src/kinwave/studies/wave_sensitivity.py
-      - src/kinwave/render/sensitivity_figures.py
-      - src/kinwave/md
-      - src/kinwave/analysis/fields.py
-      - src/kinwave/analysis/steady.py
-      - src/kinwave/analysis/flux.py
-      - src/kinwave/analysis/waves.py
-      - src/kinwave/analysis/pooling.py
+      - stages/metrics.py
+      - conf/metrics.yaml
+      - conf/report.yaml
+      - conf/base
+      - src/kinwave/__init__.py
+      - src/kinwave/numba_cache.py
+      - src/kinwave/interfaces
+      - src/kinwave/io
+      - src/kinwave/pipeline
+      - paper_figures/REPORT.json
+      - paper_figures/interfaces.json
+      - paper_figures/flux_density.json
+      - paper_figures/md_speed_vs_error.json
+      - data/interfaces/interfaces.h5
+    metrics:
+      - paper_figures/metrics.json:
+          cache: false
     outs:
-      - paper_figures/wave_sensitivity.json:
+      - paper_figures/metrics.json.catalog.json:
           cache: false
-      - paper_figures/wave_sensitivity.json.catalog.json:
+      - paper_figures/plots:
           cache: false
-      - paper_figures/wave_sensitivity.md:
-          cache: false
-      - paper_figures/wave_sensitivity.md.catalog.json:
-          cache: false
-      - paper_figures/wave_sensitivity.png:
-          cache: false
-      - paper_figures/wave_sensitivity.png.catalog.json:
-          cache: false
-  # <<< wave_sensitivity
-  # >>> md_speed_vs_error
-  md_speed_vs_error:
-    # Velocity Verlet and Gear-5 on the paper scene at a range of dt: error three ways against cost,
-    # the Pareto figure and the recommended integrator and dt per scene (issue 6).
-    cmd: python stages/md_speed_vs_error.py out_dir=data/md_speed_vs_error figures_dir=paper_figures
-    deps:
-      - stages/md_speed_vs_error.py
-      - conf/md_speed_vs_error.yaml
-      - conf/md_run.yaml
-      - conf/base/hydra.yaml
-      - src/kinwave/studies/md_speed_vs_error.py
-      - src/kinwave/render/accuracy_figures.py
-      - src/kinwave/analysis/fields.py
-      - src/kinwave/analysis/flux.py
-      - src/kinwave/md/__init__.py
-      - src/kinwave/md/params.py
-      - src/kinwave/md/state.py
-      - src/kinwave/md/init.py
-      - src/kinwave/md/forces.py
-      - src/kinwave/md/neighbours.py
-      - src/kinwave/md/integrators.py
-      - src/kinwave/md/engine.py
-      - src/kinwave/io/safe_write.py
-      - src/kinwave/pipeline/stage_wrapper.py
-      - src/kinwave/io/catalog.py
-    outs:
-      - paper_figures/md_speed_vs_error.json:
-          cache: false
-      - paper_figures/md_speed_vs_error.json.catalog.json:
-          cache: false
-      - paper_figures/md_speed_vs_error.png:
-          cache: false
-      - paper_figures/md_speed_vs_error.png.catalog.json:
-          cache: false
-  # <<< md_speed_vs_error
+
+# The wall time of each stage's last run (scripts/stage_times.py, from the stage wrapper's run
+# records): neither git nor DVC track it, it differs from machine to machine.
+metrics:
+  - .kinwave/stage_times.json
+
+plots:
+  - Fig. 2, j(rho) with the parabola of Eq. (7):
+      template: linear
+      x: rho
+      y:
+        paper_figures/plots/flux_density.csv: [j, j_fit]
+      x_label: rho [particles / cm^2]
+      y_label: j [particles / (cm s)]
+  - Wave velocity U(rho0) against dj/drho (Eq. (3)) and the paper:
+      template: linear
+      x: rho0
+      y:
+        paper_figures/wave_velocity.csv: [U, djdrho_curve, djdrho_fit, U_paper]
+      x_label: rho0 [particles / cm^2]
+      y_label: velocity [cm / s]
+  - Fig. 4, contrast M(t) with the first-generation analytic curve:
+      template: linear
+      x: t
+      y:
+        paper_figures/plots/contrast.csv: [M_minus_M0, analytic]
+      x_label: t [R L / J0]
+      y_label: M(t) - M(0) [R]
+  - MD speed against error (Pareto):
+      template: scatter
+      x: cost
+      y:
+        paper_figures/plots/md_pareto_verlet.csv: worst_bias_over_stat
+        paper_figures/plots/md_pareto_gear5.csv: worst_bias_over_stat
+      x_label: CPU s per simulated s
+      y_label: worst |bias| / statistical error
+  - paper_figures/fig1_fields.png
+  - paper_figures/fig2_flux_density.png
+  - paper_figures/fig3_interfaces.png
+  - paper_figures/fig4_contrast.png
