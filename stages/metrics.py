@@ -1,0 +1,33 @@
+"""Stage metrics: the report's numbers as one flat metrics file (metrics.json) and the tables
+behind `dvc plots` (plots/*.csv), from the outputs of the other stages."""
+
+import json
+from pathlib import Path
+
+from omegaconf import DictConfig, OmegaConf
+
+from kinwave.pipeline import plot_data, report
+from kinwave.pipeline.stage_wrapper import Outputs, project_root, stage
+
+
+def _json(path: str) -> dict:
+    return json.loads(Path(path).read_text())
+
+
+@stage("metrics")
+def main(cfg: DictConfig, out: Outputs) -> None:
+    specs = OmegaConf.to_container(OmegaConf.load(cfg.inputs.report_rows).rows, resolve=True)
+    values = report.metrics(specs, _json(cfg.inputs.report)["rows"])  # type: ignore[arg-type]
+    values |= report.key_metrics(OmegaConf.to_container(cfg.extra, resolve=True), project_root())  # type: ignore[arg-type]
+    figs = Path(cfg.figures_dir)
+    out.json(figs / "metrics.json", values)
+    plots = figs / "plots"
+    out.text(plots / "flux_density.csv", plot_data.csv_text(plot_data.flux_curve(_json(cfg.inputs.flux_density))))
+    out.text(plots / "contrast.csv", plot_data.csv_text(
+        plot_data.contrast_curve(Path(cfg.inputs.interfaces_h5), _json(cfg.inputs.interfaces))))
+    for integrator, rows in plot_data.md_pareto(_json(cfg.inputs.md_speed_vs_error)).items():
+        out.text(plots / f"md_pareto_{integrator}.csv", plot_data.csv_text(rows))
+
+
+if __name__ == "__main__":
+    main()
