@@ -489,6 +489,8 @@ stages:
       - conf/base
       - src/kinwave/__init__.py
       - src/kinwave/numba_cache.py
+      - src/kinwave/md
+      - src/kinwave/analysis
       - src/kinwave/interfaces
       - src/kinwave/io
       - src/kinwave/pipeline
