@@ -1,0 +1,105 @@
+"""dvc.yaml cannot serve stale outputs: every stage depends on everything it runs.
+
+For each stage, the kinwave modules its stage script loads (transitively, read statically with
+ast; tests/kinwave_imports.py) and the config files Hydra composes for it must be covered by its
+declared deps; its params must exist; stages read in data-flow order; byte code never enters a
+folder hash. Each check is also run on a deliberately broken copy, to show it can fail.
+"""
+
+from __future__ import annotations
+
+import copy
+import subprocess
+from pathlib import Path
+
+import pytest
+import yaml
+from dvc_pipeline import ROOT, load_stages, missing_params, order_problems, runs, uncovered
+
+STAGES = load_stages()
+
+
+@pytest.mark.parametrize("name", list(STAGES))
+def test_deps_cover_every_module_and_config_the_stage_runs(name):
+    assert uncovered(STAGES[name]) == [], f"stage {name}: add these (or their folder) to its deps"
+
+
+@pytest.mark.parametrize("name", list(STAGES))
+def test_declared_params_exist(name):
+    assert missing_params(STAGES[name]) == []
+
+
+def test_stages_are_listed_in_data_flow_order():
+    assert order_problems(STAGES) == []
+
+
+def test_no_merge_markers_in_dvc_yaml():
+    assert not [line for line in (ROOT / "dvc.yaml").read_text().splitlines()
+                if line.lstrip().startswith(("# >>>", "# <<<"))]
+
+
+def test_sweep_grid_is_read_from_conf_sweep():
+    sweep = yaml.safe_load((ROOT / "conf" / "sweep.yaml").read_text())
+    assert set(sweep) >= {"rho0", "seeds"}
+    raw = yaml.safe_load((ROOT / "dvc.yaml").read_text())
+    assert "conf/sweep.yaml" in raw["vars"]
+    for name in ("md_sweep", "wave_velocity"):
+        assert STAGES[name]["matrix"] == {"rho0": "${rho0}", "seed": "${seeds}"}, name
+
+
+# --- the checks fail where they should -------------------------------------------------------
+
+def test_a_stage_missing_the_md_folder_is_caught():
+    # wave_velocity runs the MD in-process through kinwave.md.scene: without the md folder its
+    # velocities would be served stale after an edit of the scene (the bug this test guards)
+    broken = copy.deepcopy(STAGES["wave_velocity"])
+    broken["deps"] = [d for d in broken["deps"] if d != "src/kinwave/md"]
+    missing = uncovered(broken)
+    assert "src/kinwave/md/scene.py" in missing and "src/kinwave/md/engine.py" in missing
+
+
+def test_a_stage_missing_a_composed_config_is_caught():
+    # wave_velocity composes md_sweep (and through it md_run) as its `md` node
+    broken = copy.deepcopy(STAGES["wave_velocity"])
+    broken["deps"] = [d for d in broken["deps"] if d != "conf/md_run.yaml"]
+    assert uncovered(broken) == ["conf/md_run.yaml"]
+
+
+def test_a_transitive_import_is_followed(tmp_path):
+    # a stage script -> kinwave.a (a module named in `from kinwave import a`) -> kinwave.b
+    pkg = tmp_path / "src" / "kinwave"
+    pkg.mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    (pkg / "a.py").write_text("def f():\n    from . import b\n")
+    (pkg / "b.py").write_text("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    import kinwave.c\n")
+    (pkg / "c.py").write_text("")
+    (tmp_path / "stage.py").write_text("from kinwave import a\n")
+    stage = {"cmd": "python stage.py", "deps": ["stage.py", "src/kinwave/a.py"]}
+    # b is reached through a's function-level relative import; c only under TYPE_CHECKING
+    assert uncovered(stage, tmp_path) == ["src/kinwave/__init__.py", "src/kinwave/b.py"]
+    assert pkg / "c.py" not in runs(stage, tmp_path)
+
+
+def test_a_missing_param_and_a_misordered_stage_are_caught():
+    broken = copy.deepcopy(STAGES)
+    broken["interfaces"]["params"] = [{"conf/interfaces.yaml": ["n0", "no_such_key"]}]
+    assert missing_params(broken["interfaces"]) == ["conf/interfaces.yaml:no_such_key"]
+    reordered = {"report": broken["report"], **{k: v for k, v in broken.items() if k != "report"}}
+    assert any(p.startswith("report reads") for p in order_problems(reordered))
+
+
+def test_dvc_ignores_byte_code_in_folder_deps(tmp_path):
+    # a fresh clone's first import writes __pycache__ into src/kinwave/md: DVC must not hash it
+    paths = ["src/kinwave/md/__pycache__/engine.cpython-311.pyc", "src/kinwave/io/stray.pyc"]
+    proc = subprocess.run(["dvc", "check-ignore", *paths], cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0 and proc.stdout.split() == paths, proc.stdout + proc.stderr
+    kept = subprocess.run(["dvc", "check-ignore", "src/kinwave/md/engine.py"], cwd=ROOT,
+                          capture_output=True, text=True, timeout=60)
+    assert kept.returncode == 1, kept.stdout  # 1: not ignored
+
+
+def test_stage_scripts_are_all_in_the_pipeline():
+    # a stage script that no dvc.yaml stage runs is never checked here (nor rerun by DVC)
+    scripts = {p.name for p in (ROOT / "stages").glob("*.py")}
+    used = {Path(str(s["cmd"]).split()[1]).name for s in STAGES.values()}
+    assert scripts <= used, sorted(scripts - used)
