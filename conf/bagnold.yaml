@@ -87,6 +87,3 @@ accuracy:
   # - Solver: relative error of w falls as N^-2 (second order); N = 512 gives ~1e-5, far below any
   #   difference between continuum and MD, so the check is limited only by its own order verification.
   target: "U(p0) to the MD error bars (~2-10 cm/s); w(k) check to < 1e-3 relative"
-
-out_dir: data/runs/bagnold/${kw_run_name:${hydra:job.override_dirname}}
-figures_dir: ${out_dir}

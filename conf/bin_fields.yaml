@@ -15,5 +15,3 @@ accuracy:
     Exact counting, no approximation: each particle is counted in the region of its centre (regions
     [kL/n, (k+1)L/n), y wrapped into [0, L)); velocities are float32 trajectory values averaged in
     float64. Region area (L/n) W = 1 cm^2 makes the density a whole count.
-out_dir: data/runs/bin_fields/${kw_run_name:${hydra:job.override_dirname}}
-figures_dir: ${out_dir}

@@ -23,5 +23,3 @@ accuracy:
     Statistical: the long window's error bars come from batch means over n_blocks blocks (their own
     relative uncertainty ~ 1/sqrt(2(n_blocks-1)) = 16 %); blocking_check records the error of the
     best-sampled point for several block counts, so a plateau (blocks long enough) can be read off.
-out_dir: data/runs/flux_density/${kw_run_name:${hydra:job.override_dirname}}
-figures_dir: ${out_dir}

@@ -55,6 +55,3 @@ accuracy:
   # its size is set by runs_many / slope.runs / count.seeds above. The analytic curves are
   # evaluated by adaptive quadrature to ~1e-10.
   note: statistical errors only; see docs/interfaces.md
-
-out_dir: data/runs/interfaces/${kw_run_name:${hydra:job.override_dirname}}
-figures_dir: ${out_dir}

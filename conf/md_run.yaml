@@ -50,6 +50,3 @@ accuracy:
   # from t = 0.4 s on (seed 0, a 60 s run, docs/md.md): 30 s leaves > 29 s = 5800 frames of steady
   # state, the steady mean velocity to +-0.2 cm/s (batch means of 5 s).
   duration_s: ${duration}
-
-out_dir: data/runs/md_run/${kw_run_name:${hydra:job.override_dirname}}
-figures_dir: ${out_dir}

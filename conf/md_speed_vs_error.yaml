@@ -106,6 +106,3 @@ accuracy:
     = 1, see there), each setting weighted by its own pooled error, and a setting passes when its
     fitted |bias| + 2 sigma is below `fraction` sigma_stat.
   wall_time: about 4.5 min on the shared 2-core machine (observables ~85 % of it)
-
-out_dir: data/runs/md_speed_vs_error/${kw_run_name:${hydra:job.override_dirname}}
-figures_dir: ${out_dir}

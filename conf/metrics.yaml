@@ -18,5 +18,3 @@ extra:
     value: slope
     error: slope_sem
     reference: slope_theory
-out_dir: data/runs/metrics/${kw_run_name:${hydra:job.override_dirname}}
-figures_dir: ${out_dir}

@@ -230,6 +230,3 @@ accuracy:
   note: >-
     The report computes nothing but the verdicts; their accuracy is that of the errors the stages
     report (statistical, see each stage's accuracy block).
-
-out_dir: data/runs/report/${kw_run_name:${hydra:job.override_dirname}}
-figures_dir: ${out_dir}

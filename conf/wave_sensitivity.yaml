@@ -52,5 +52,3 @@ accuracy:
     +-1-20 cm/s), enough to see a factor 2. Cost: 24 runs of 16 s, (150 + 338) discs x 3.2e5 steps
     each, 1.9e9 particle-steps (lighter/heavier discs and Gear cost 1.4-2x a Verlet step of the
     baseline): 82-101 s wall (68-74 s CPU) on the shared 2-core machine (load ~3), three runs measured.
-out_dir: data/runs/wave_sensitivity/${kw_run_name:${hydra:job.override_dirname}}
-figures_dir: ${out_dir}

@@ -21,5 +21,3 @@ accuracy:
     U per run is the mean over waves.n_blocks blocks of the steady record; its error is from the
     (seed, block) scatter once the seeds are pooled (stage wave_velocity_table). See md_sweep.yaml for
     the duration and what it buys.
-out_dir: data/runs/wave_velocity/${kw_run_name:${hydra:job.override_dirname}}
-figures_dir: ${out_dir}

@@ -23,5 +23,3 @@ accuracy:
     fitted local quadratic (scaled by sqrt(chi2/dof) when > 1). The local quadratic over +-3 cm^-2 has
     a truncation error ~ j''' h^2 / 6, negligible against the statistical error for the smooth curves
     measured here.
-out_dir: data/runs/wave_velocity_table/${kw_run_name:${hydra:job.override_dirname}}
-figures_dir: ${out_dir}

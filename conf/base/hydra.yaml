@@ -14,3 +14,9 @@ hydra:
   sweep:
     dir: .hydra_runs/${hydra.job.name}/multirun-${now:%Y%m%d-%H%M%S-%f}
     subdir: ${hydra.job.num}
+# Where a stage run by hand writes: its own folder per job, named after the stage and the job's
+# overrides (dvc.yaml passes fixed paths instead). Kept here rather than in each stage's config so
+# that a stage config holds plain values only, which `dvc exp run -S 'conf/<stage>.yaml:key=value'`
+# can rewrite (DVC resolves every interpolation of the file it edits, and cannot resolve Hydra's).
+out_dir: data/runs/${hydra:job.name}/${kw_run_name:${hydra:job.override_dirname}}
+figures_dir: ${out_dir}
