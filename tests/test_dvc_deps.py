@@ -29,6 +29,30 @@ def test_declared_params_exist(name):
     assert missing_params(STAGES[name]) == []
 
 
+def _params_files() -> list[str]:
+    return sorted({file for s in STAGES.values() for e in s.get("params", []) if isinstance(e, dict) for file in e})
+
+
+def _interpolations(node, path=""):
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield from _interpolations(v, f"{path}.{k}" if path else str(k))
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            yield from _interpolations(v, f"{path}[{i}]")
+    elif isinstance(node, str) and "${" in node:
+        yield f"{path} = {node}"
+
+
+@pytest.mark.parametrize("file", _params_files())
+def test_params_files_hold_plain_values_that_dvc_exp_run_can_set(file):
+    # `dvc exp run -S 'file:key=value'` loads the file alone, resolves every interpolation in it
+    # and writes the resolved values back: one it cannot resolve (`${hydra:...}`, a key of another
+    # file) makes it fail; one it can is replaced by its value, so the link is lost
+    data = yaml.safe_load((ROOT / file).read_text())
+    assert list(_interpolations(data)) == []
+
+
 def test_stages_are_listed_in_data_flow_order():
     assert order_problems(STAGES) == []
 
