@@ -1,9 +1,14 @@
-"""A throwaway git + DVC repository for tests of DVC's bookkeeping (remote, queue, stage times).
+"""A throwaway git + DVC repository for tests of DVC's bookkeeping (remote, queue, experiments).
 
 Its two stages are tiny Python commands: ``field`` (parameter ``sweep.rho0`` passed on the command
 line, as the project's Hydra stages get theirs, and ``sweep.hold``, seconds it sleeps) and ``flux``
 (reads field's output). Each appends a line to the log ``$KW_RUN_LOG`` outside the repository
 every time it actually runs; that log is how tests tell "recomputed" from "fetched" or "skipped".
+
+:func:`make_hydra_repo` builds instead the project's own shape of a stage: a Hydra app whose config
+``conf/toy.yaml`` composes ``conf/base/hydra.yaml`` through a ``defaults:`` list (the Hydra
+interpolations live there, the stage config holds plain values), declared in dvc.yaml with its
+``params:`` and a ``metrics:`` file.
 """
 
 from __future__ import annotations
@@ -121,6 +126,68 @@ def make_repo(path: Path, env: dict[str, str], *, rho0: float = 10.0, hold: floa
         (path / "dvc.yaml").write_text(DVC_YAML)
     else:
         (path / "dvc.yaml").write_text(MATRIX_YAML.format(grid=grid, hold=hold))
+    sh(["git", "init", "-q"], path, env)
+    sh(["dvc", "init", "-q"], path, env)
+    sh(["git", "add", "-A"], path, env)
+    sh(["git", "commit", "-qm", "pipeline"], path, env)
+    return path
+
+
+# A Hydra stage as the project writes them: config from conf/, outputs to out_dir, a metrics file.
+HYDRA_STAGE = """\
+import json, os, pathlib
+import hydra
+
+@hydra.main(config_path="conf", config_name="toy", version_base="1.3")
+def main(cfg):
+    out = pathlib.Path(cfg.out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "metrics.json").write_text(json.dumps({"contrast": cfg.n0 * cfg.scale.factor}))
+    with open(os.environ["KW_RUN_LOG"], "a") as fh:
+        fh.write(json.dumps({"stage": "toy", "n0": cfg.n0}) + "\\n")
+
+main()
+"""
+
+HYDRA_BASE = """\
+# @package _global_
+hydra:
+  output_subdir: null
+  run:
+    dir: .hydra_runs/${now:%Y%m%d-%H%M%S-%f}
+out_dir: data/runs/${hydra:job.name}/${hydra:job.override_dirname}
+"""
+
+HYDRA_CONFIG = """\
+defaults:
+  - base/hydra
+  - _self_
+n0: 100        # interfaces
+scale:
+  factor: 0.5
+"""
+
+HYDRA_DVC_YAML = """\
+stages:
+  toy:
+    cmd: python toy.py out_dir=results
+    deps: [toy.py, conf/toy.yaml, conf/base]
+    params:
+      - conf/toy.yaml: [n0, scale]
+    metrics:
+      - results/metrics.json:
+          cache: false
+"""
+
+
+def make_hydra_repo(path: Path, env: dict[str, str]) -> Path:
+    """The one-stage Hydra pipeline above, committed to git, nothing run yet."""
+    (path / "conf" / "base").mkdir(parents=True)
+    (path / "toy.py").write_text(HYDRA_STAGE)
+    (path / "conf" / "base" / "hydra.yaml").write_text(HYDRA_BASE)
+    (path / "conf" / "toy.yaml").write_text(HYDRA_CONFIG)
+    (path / "dvc.yaml").write_text(HYDRA_DVC_YAML)
+    (path / ".gitignore").write_text(".hydra_runs/\n")
     sh(["git", "init", "-q"], path, env)
     sh(["dvc", "init", "-q"], path, env)
     sh(["git", "add", "-A"], path, env)

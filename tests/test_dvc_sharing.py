@@ -9,17 +9,22 @@ the project's environment on it:
 * ``dvc exp run --queue`` of each item of a matrix stage over a rho0 grid (the layout of the
   project's ``md_sweep``), run by ``dvc exp run --run-all -j 2``: every experiment succeeds, on two
   queue workers, and the workspace's ``dvc repro`` then restores every item from DVC's run cache
-  without recomputing any.
+  without recomputing any;
+* ``dvc exp run -S 'conf/toy.yaml:n0=2000'`` on a Hydra stage laid out as the project's (a config
+  with a ``defaults:`` list, ``params:`` in dvc.yaml, a metrics file): the experiment's parameter
+  and metric read back from ``dvc exp show --json``, and ``dvc params diff`` / ``dvc metrics diff``
+  against the baseline.
 """
 
 from __future__ import annotations
 
 import json
+import subprocess
 import time
 from pathlib import Path
 
 import pytest
-from dvc_repo import make_repo, repo_env, runs, sh
+from dvc_repo import make_hydra_repo, make_repo, repo_env, runs, sh
 
 
 @pytest.fixture()
@@ -91,3 +96,48 @@ def test_queue_runs_the_rho0_matrix_on_two_workers_and_repro_recomputes_nothing(
         assert field["rho0"] == rho0
     assert runs(env) == queued  # nothing was recomputed in the workspace
     assert json.loads(sh(["dvc", "status", "--json"], a, env)) == {}
+
+
+def _experiment(shown: list[dict], name: str) -> dict:
+    """The ``data`` of the experiment called ``name`` in ``dvc exp show --json`` output."""
+    for commit in shown:
+        for exp in commit.get("experiments") or []:
+            for rev in exp.get("revs", []):
+                if rev.get("name") == name:
+                    return rev["data"]
+    raise AssertionError(f"no experiment {name!r} in {json.dumps(shown)[:2000]}")
+
+
+def test_experiment_sets_a_hydra_config_key_and_shows_its_param_and_metric(tmp_path, env):
+    a = make_hydra_repo(tmp_path / "a", env)
+    sh(["dvc", "repro", "-q"], a, env)
+    sh(["git", "add", "-A"], a, env)
+    sh(["git", "commit", "-qm", "baseline"], a, env)
+    assert json.loads((a / "results" / "metrics.json").read_text()) == {"contrast": 50.0}
+
+    sh(["dvc", "exp", "run", "-S", "conf/toy.yaml:n0=2000", "-n", "n0-2000"], a, env, timeout=180)
+    data = _experiment(json.loads(sh(["dvc", "exp", "show", "--json"], a, env)), "n0-2000")
+    assert data["params"]["conf/toy.yaml"]["data"] == {"n0": 2000, "scale": {"factor": 0.5}}
+    assert data["metrics"]["results/metrics.json"]["data"] == {"contrast": 1000.0}
+    assert [r["n0"] for r in runs(env)] == [100, 2000]  # the stage really ran with the new value
+
+    # the experiment's config is still one Hydra composes: its defaults list is kept
+    conf = (a / "conf" / "toy.yaml").read_text()
+    assert "base/hydra" in conf and "n0: 2000" in conf
+    params = json.loads(sh(["dvc", "params", "diff", "HEAD", "--json"], a, env))
+    assert (params["conf/toy.yaml"]["n0"]["old"], params["conf/toy.yaml"]["n0"]["new"]) == (100, 2000)
+    metrics = json.loads(sh(["dvc", "metrics", "diff", "HEAD", "--json"], a, env))
+    contrast = metrics["results/metrics.json"]["contrast"]
+    assert (contrast["old"], contrast["new"]) == (50.0, 1000.0)
+
+
+def test_experiment_cannot_set_a_key_of_a_config_holding_a_hydra_interpolation(tmp_path, env):
+    # why the project's stage configs hold plain values and conf/base/hydra.yaml the interpolations:
+    # DVC resolves the whole file it edits, and Hydra's resolvers do not exist in DVC's process
+    a = make_hydra_repo(tmp_path / "a", env)
+    (a / "conf" / "toy.yaml").write_text(
+        (a / "conf" / "toy.yaml").read_text() + "out_dir: data/runs/${hydra:job.override_dirname}\n")
+    sh(["git", "commit", "-qam", "interpolation in the stage config"], a, env)
+    proc = subprocess.run(["dvc", "exp", "run", "-S", "conf/toy.yaml:n0=2000"], cwd=a, env=env,
+                          capture_output=True, text=True, timeout=180)
+    assert proc.returncode != 0 and "interpolation" in proc.stdout + proc.stderr, proc.stdout + proc.stderr
