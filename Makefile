@@ -20,13 +20,16 @@ $(VENV)/.installed: pyproject.toml | $(BIN)/python
 
 install: $(VENV)/.installed
 
+# Stage times (from the stage wrapper's run records) go to the untracked .kinwave/stage_times.md.
 paper: install
+	$(BIN)/dvc repro
 	$(BIN)/python scripts/stage_times.py
 	$(BIN)/dvc status
 
 # Rerun every stage, also those whose committed outputs (paper_figures/) are up to date.
 paper-force: install
-	$(BIN)/python scripts/stage_times.py --force
+	$(BIN)/dvc repro --force
+	$(BIN)/python scripts/stage_times.py
 	$(BIN)/dvc status
 
 test: install

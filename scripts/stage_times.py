@@ -1,161 +1,132 @@
-"""Run `dvc repro` and time each stage: paper_figures/stage_times.json and stage_times.md.
+"""The wall time of each DVC stage's last run: .kinwave/stage_times.json and stage_times.md.
 
-    .venv/bin/python scripts/stage_times.py [dvc repro arguments...]
+    .venv/bin/python scripts/stage_times.py        # after `dvc repro` (`make paper` runs both)
 
-DVC records no stage durations (dvc.lock holds hashes and sizes only), so they cannot be read back
-after a `dvc repro`; this script therefore *is* the `dvc repro` of `make paper`: it runs DVC's own
-command line in this process (same arguments, same behaviour, same exit code) with each stage's
-``Stage.reproduce`` wrapped in a wall-clock timer. A stage that ran gets a fresh time; a stage that
-DVC skipped as unchanged, or restored from its run cache (outputs of an identical run, e.g. one
-made by a `dvc exp run --queue` worker), keeps the time measured when it last ran (date, commit), so
-the table always holds a measured time for every stage that has ever run, and their sum is what
-a `make paper` from a fresh clone costs on this machine (the figure the README states).
+The stage wrapper (kinwave.pipeline.stage_wrapper) records every run it makes in the untracked
+``.kinwave/runs/``: the stage, when it started, its wall time and its command-line arguments. This
+script matches each stage of dvc.lock (the commands of the last `dvc repro`, with every matrix item
+resolved) to the record whose arguments are that command's, and writes
 
-Times are wall-clock seconds on whatever machine ran them, loaded by whatever else ran at the same
-time; the table states the core count and load average at the start.
+- ``.kinwave/stage_times.json``: ``{stage: seconds, ..., "total_s": sum}``, flat numbers, shown by
+  `dvc metrics show` (a top-level ``metrics:`` entry of dvc.yaml);
+- ``.kinwave/stage_times.md``: the same as a table, with when each time was measured.
+
+Neither git nor DVC tracks them: times differ from run to run and machine to machine. A stage DVC
+skipped as unchanged keeps the time of its last run. A stage with no record is listed as such: it
+has not run on this machine, or its script does not run under the stage wrapper yet. Times are
+wall-clock seconds on whatever machine ran them, loaded by whatever else ran at the same time.
 """
 
 from __future__ import annotations
 
-import datetime as dt
+import argparse
 import json
-import os
-import subprocess
+import shlex
 import sys
-import time
 from pathlib import Path
 from typing import Any
 
-OUT_DIR = Path("paper_figures")
-JSON_NAME = "stage_times.json"
-MD_NAME = "stage_times.md"
+import yaml
+
+RECORDS = Path(".kinwave") / "runs"
+OUT_JSON = Path(".kinwave") / "stage_times.json"
+OUT_MD = Path(".kinwave") / "stage_times.md"
 
 
-def _commit() -> str:
-    try:
-        return subprocess.run(["git", "rev-parse", "--short=10", "HEAD"], capture_output=True,
-                              text=True, check=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
+def stage_commands(lock_text: str) -> dict[str, list[str]]:
+    """Each stage of a dvc.lock -> the arguments its command passes to the stage script (what the
+    script sees as ``sys.argv[1:]``: the shell's words after ``python <script>``)."""
+    stages = (yaml.safe_load(lock_text) or {}).get("stages", {})
+    out = {}
+    for name, entry in stages.items():
+        cmd = entry.get("cmd", "")
+        words = shlex.split(" ".join(cmd) if isinstance(cmd, list) else cmd)
+        skip = 3 if len(words) > 1 and words[1] == "-m" else 2  # python -m module | python script.py
+        out[name] = words[skip:]
+    return out
 
 
-def _now() -> str:
-    return dt.datetime.now(dt.timezone.utc).replace(microsecond=0).isoformat()
-
-
-def timed_repro(argv: list[str]) -> tuple[int, dict[str, dict[str, Any]]]:
-    """Run ``dvc repro *argv`` in this process; return its exit code and each stage's timing."""
-    from dvc.cli import main as dvc_main
-    from dvc.stage import Stage
-    from dvc.stage.cache import StageCache
-
-    seen: dict[str, dict[str, Any]] = {}
-    restored: set[str] = set()
-    original, original_restore = Stage.reproduce, StageCache.restore
-
-    def restore(self: StageCache, stage: Stage, *args: Any, **kwargs: Any) -> Any:
-        result = original_restore(self, stage, *args, **kwargs)  # raises when not in the run cache
-        if not kwargs.get("dry"):
-            restored.add(stage.addressing)
-        return result
-
-    def reproduce(self: Stage, *args: Any, **kwargs: Any) -> Any:
-        start = time.perf_counter()
+def load_records(folder: Path) -> list[dict[str, Any]]:
+    """Every run record under ``folder`` (one JSON object per file); an unreadable one is skipped
+    with a warning naming it."""
+    records = []
+    for path in sorted(folder.rglob("*.json")):
         try:
-            result = original(self, *args, **kwargs)
-        except BaseException:
-            seen[self.addressing] = {"seconds": time.perf_counter() - start, "ran": False, "failed": True}
-            raise
-        seen[self.addressing] = {"seconds": time.perf_counter() - start, "ran": result is not None}
-        if self.addressing in restored:  # outputs checked out from DVC's run cache: not a run
-            seen[self.addressing].update(ran=False, restored=True)
-        return result
-
-    Stage.reproduce, StageCache.restore = reproduce, restore  # type: ignore[method-assign]
-    try:
-        code = dvc_main(["repro", *argv])
-    finally:
-        Stage.reproduce, StageCache.restore = original, original_restore  # type: ignore[method-assign]
-    return int(code or 0), seen
-
-
-def pipeline_stages() -> list[str]:
-    """The names of every stage in the pipeline (dvc.yaml), as DVC addresses them."""
-    from dvc.repo import Repo
-
-    with Repo(".") as repo:
-        return [stage.addressing for stage in repo.index.stages]
-
-
-def merge(previous: dict[str, Any], seen: dict[str, dict[str, Any]], *, current: list[str],
-          when: str, commit: str) -> dict[str, Any]:
-    """The new record: fresh times for stages that ran, the last measured ones for the others;
-    stages no longer in the pipeline (``current``) are dropped."""
-    stages = {k: v for k, v in previous.get("stages", {}).items() if k in current}
-    order = [k for k in previous.get("order", []) if k in current]
-    for name, t in seen.items():
-        if name not in order:
-            order.append(name)
-        if t["ran"]:
-            stages[name] = {"seconds": round(t["seconds"], 2), "measured_at": when, "commit": commit}
-    status = {name: _status(t) for name, t in seen.items()}
-    return {"order": order, "stages": stages, "last_run": {"at": when, "commit": commit, "status": status,
-                                                           **_machine()}}
-
-
-def _status(t: dict[str, Any]) -> str:
-    if t.get("failed"):
-        return "failed"
-    if t.get("restored"):
-        return "restored from run cache"
-    return "ran" if t["ran"] else "unchanged"
-
-
-def _machine() -> dict[str, Any]:
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
-    return {"cores": os.cpu_count(), "load_average_1min": None if load is None else round(load, 2)}
-
-
-def markdown(record: dict[str, Any]) -> str:
-    last = record["last_run"]
-    lines = [
-        "# Stage times",
-        "",
-        "Wall-clock time of each DVC stage, measured by `scripts/stage_times.py`, which runs `dvc repro`",
-        "for `make paper`. A stage that DVC skipped as unchanged shows the time measured when it last ran.",
-        "",
-        f"Last run: {last['at']}, commit {last['commit']}, {last['cores']} cores, 1-minute load average "
-        f"{last['load_average_1min']} at its start (a shared machine: other work ran at the same time).",
-        "",
-        "| stage | this run | wall time [s] | measured at | commit |",
-        "| --- | --- | ---: | --- | --- |",
-    ]
-    total = 0.0
-    for name in record["order"]:
-        t = record["stages"].get(name)
-        status = last["status"].get(name, "not in this run")
-        if t is None:
-            lines.append(f"| {name} | {status} | (never ran) | | |")
+            record = json.loads(path.read_text())
+            if not isinstance(record, dict) or not isinstance(record.get("argv"), list) or "wall_s" not in record:
+                raise ValueError("not a run record (needs 'argv' and 'wall_s')")
+        except (OSError, ValueError) as exc:
+            print(f"stage_times: skipping {path}: {exc}", file=sys.stderr)
             continue
-        total += t["seconds"]
-        lines.append(f"| {name} | {status} | {t['seconds']:.1f} | {t['measured_at']} | {t['commit']} |")
-    lines += ["", f"Sum over all stages, i.e. the pipeline part of a `make paper` from a fresh clone: "
-                  f"{total:.1f} s = {total / 60:.1f} min.", ""]
-    return "\n".join(lines)
+        records.append({**record, "record": str(path)})
+    return records
+
+
+def match(commands: dict[str, list[str]], records: list[dict[str, Any]]) -> dict[str, dict[str, Any] | None]:
+    """Each stage -> the latest record made with exactly its arguments, or None."""
+    latest: dict[tuple[str, ...], dict[str, Any]] = {}
+    for record in records:
+        key = tuple(record["argv"])
+        if key not in latest or str(record.get("started", "")) > str(latest[key].get("started", "")):
+            latest[key] = record
+    return {stage: latest.get(tuple(argv)) for stage, argv in commands.items()}
+
+
+def ordered(stages: list[str], pipeline: list[str]) -> list[str]:
+    """Stages in the order of dvc.yaml (``pipeline``, the names without matrix items), then by name."""
+    rank = {name: i for i, name in enumerate(pipeline)}
+    return sorted(stages, key=lambda s: (rank.get(s.split("@")[0], len(rank)), s))
+
+
+def summary(matched: dict[str, dict[str, Any] | None]) -> dict[str, float]:
+    """The flat metrics: seconds per stage that has a record, and their sum."""
+    times = {stage: round(float(r["wall_s"]), 2) for stage, r in matched.items() if r is not None}
+    return {**times, "total_s": round(sum(times.values()), 2)}
+
+
+def markdown(matched: dict[str, dict[str, Any] | None], order: list[str]) -> str:
+    times = summary(matched)
+    missing = [s for s in order if matched[s] is None]
+    lines = ["# Stage times", "",
+             "Wall-clock time of each DVC stage's last run, from the stage wrapper's run records "
+             "(`.kinwave/runs/`); written by `scripts/stage_times.py`. Measured on a shared machine: other "
+             "work may have run at the same time.", "",
+             "| stage | wall time [s] | started | host |", "| --- | ---: | --- | --- |"]
+    for stage in order:
+        r = matched[stage]
+        lines.append(f"| {stage} | (no record) | | |" if r is None else
+                     f"| {stage} | {float(r['wall_s']):.1f} | {r.get('started', '')} | {r.get('host', '')} |")
+    lines += ["", f"Sum over the {len(order) - len(missing)} stages with a record: {times['total_s']:.1f} s "
+                  f"= {times['total_s'] / 60:.1f} min."]
+    if missing:
+        lines += ["", f"{len(missing)} stages have no record: not run on this machine, or their script "
+                      "does not run under the stage wrapper yet."]
+    return "\n".join(lines) + "\n"
+
+
+def _write(path: Path, text: str) -> None:
+    """Write through a temporary file beside ``path``, renamed onto it when complete."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text)
+    tmp.replace(path)
 
 
 def main(argv: list[str]) -> int:
-    from kinwave.io import safe_write
-
-    when, commit = _now(), _commit()
-    code, seen = timed_repro(argv)
-    path = OUT_DIR / JSON_NAME
-    previous = json.loads(path.read_text()) if path.exists() else {}
-    record = merge(previous, seen, current=pipeline_stages(), when=when, commit=commit)
-    if seen:
-        safe_write.write_json(path, record)
-        safe_write.write_text(OUT_DIR / MD_NAME, markdown(record))
-    return code
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--root", type=Path, default=Path("."), help="the repository (default: here)")
+    root = parser.parse_args(argv).root
+    lock = root / "dvc.lock"
+    if not lock.is_file():
+        print(f"stage_times: no {lock}: run `dvc repro` first", file=sys.stderr)
+        return 1
+    matched = match(stage_commands(lock.read_text()), load_records(root / RECORDS))
+    pipeline = list((yaml.safe_load((root / "dvc.yaml").read_text()) or {}).get("stages", {}))
+    order = ordered(list(matched), pipeline)
+    _write(root / OUT_JSON, json.dumps(summary(matched), indent=2) + "\n")
+    _write(root / OUT_MD, markdown(matched, order))
+    print(f"stage_times: {root / OUT_MD}")
+    return 0
 
 
 if __name__ == "__main__":
