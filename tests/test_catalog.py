@@ -1,46 +1,199 @@
-"""The catalogue registers outputs with provenance and refuses to serve missing or changed files."""
+"""The catalogue: one index per stage and folder, deterministic entries, queries that return
+parameters and results, damaged files named and skipped, verify that finds the repository."""
 
 import json
+import subprocess
 
 import h5py
 import numpy as np
+import pandas as pd
 import pytest
 
-from kinwave.io import catalog, safe_write
+from kinwave.io import catalog, provenance, safe_write
 from kinwave.pipeline.cli import main as cli_main
 
 
 @pytest.fixture()
 def root(tmp_path):
+    (tmp_path / "dvc.yaml").write_text("stages: {}\n")
     (tmp_path / "data" / "s").mkdir(parents=True)
     return tmp_path
 
 
-def _h5(root):
-    path = root / "data" / "s" / "x.h5"
+def _h5(root, folder="s"):
+    path = root / "data" / folder / "x.h5"
+    path.parent.mkdir(parents=True, exist_ok=True)
     with h5py.File(path, "w") as fh:
         d = fh.create_dataset("rho", data=np.arange(6.0).reshape(2, 3))
         d.attrs["unit"] = "cm^-2"
     return path
 
 
-def test_register_records_schema_and_provenance(root):
+def _sweep(root):
+    """Four runs of a stage 'sw' (n0 x seed), each a JSON of results and a CSV table of two rows."""
+    for n0 in (500, 2000):
+        for seed in (0, 1):
+            folder = root / "data" / "runs" / f"n0={n0},seed={seed}"
+            folder.mkdir(parents=True)
+            res = safe_write.write_json(folder / "res.json", {"slope": n0 / 1000 + seed, "fit": {"chi2": 1.5},
+                                                              "seed": 99})
+            tab = safe_write.write_text(folder / "tab.csv", f"rho,U\n10,{n0}\n20,{-n0}\n")
+            conf = {"n0": n0, "seed": seed, "integrator": "verlet", "out_dir": str(folder)}
+            catalog.register_run([res, tab], stage="sw", config=conf, seed=seed, root=root)
+
+
+def test_register_records_schema_and_provenance_but_nothing_that_varies(root):
     path = _h5(root)
-    entry = catalog.register(path, stage="s", config={"rho0": 22.5, "n": 3}, seed=4, root=root)
-    assert entry["path"] == "data/s/x.h5"
+    entry = catalog.register(path, stage="s", config={"rho0": 22.5, "n": 3, "out_dir": "data/s",
+                                                     "nested": {"figures_dir": "x", "k": 1}}, seed=4, root=root)
+    assert entry["path"] == "data/s/x.h5" and entry["index"] == "data/s/s.catalog.json"
     assert entry["schema"]["datasets"]["rho"] == {"shape": [2, 3], "dtype": "float64", "unit": "cm^-2"}
-    assert entry["seed"] == 4 and entry["config"]["rho0"] == 22.5
-    assert len(entry["sha256"]) == 64 and "commit" in entry["git"]
+    assert entry["seed"] == 4 and entry["config"] == {"rho0": 22.5, "n": 3, "nested": {"k": 1}}
+    assert set(entry["environment"]) == {"python", *provenance.TOOLS}
+    assert entry["environment"]["numpy"] == np.__version__
+    text = (root / entry["index"]).read_text()
+    for varying in ("created", "commit", "host", "finished"):
+        assert varying not in text
     with catalog.open(entry["id"][:6], root) as fh:
         np.testing.assert_array_equal(fh["rho"][()], np.arange(6.0).reshape(2, 3))
 
 
-def test_where_filter_compares_numbers(root):
+def test_an_input_file_named_by_the_config_is_stored_relative_with_its_hash(root):
+    source = _h5(root, "in")
+    out = safe_write.write_json(root / "data" / "s" / "r.json", {"v": 1})
+    entry = catalog.register(out, stage="s", config={"fields_file": str(source), "glob": "data/*/x"}, root=root)
+    assert entry["config"] == {"fields_file": "data/in/x.h5", "glob": "data/*/x"}
+    assert entry["inputs"] == {"fields_file": catalog.sha256_of(source)}
+
+
+def test_one_index_per_stage_and_folder_and_a_rerun_replaces_its_entry(root):
+    a = safe_write.write_json(root / "data" / "s" / "a.json", {"v": 1})
+    b = safe_write.write_json(root / "data" / "s" / "b.json", {"v": 2})
+    catalog.register_run([a, b], stage="s", config={"k": 1}, root=root)
+    catalog.register(b, stage="t", config={"k": 1}, root=root)
+    assert sorted(p.name for p in (root / "data" / "s").glob("*.catalog.json")) == ["s.catalog.json", "t.catalog.json"]
+    safe_write.write_json(a, {"v": 3})
+    catalog.register(a, stage="s", config={"k": 2}, root=root)   # a new run wrote a.json again
+    index = json.loads((root / "data" / "s" / "s.catalog.json").read_text())
+    assert [(r["config"]["k"], [o["file"] for o in r["outputs"]]) for r in index["runs"]] == [(1, ["b.json"]),
+                                                                                             (2, ["a.json"])]
+    assert all(catalog.status(e, root).state == "ok" for e in catalog.list_entries(root))
+
+
+def test_the_same_run_in_two_folders_writes_the_same_index_bytes(root):
+    for folder in ("one", "two"):
+        out = safe_write.write_json(root / "data" / folder / "r.json", {"v": 1})
+        catalog.register(out, stage="s", config={"k": 1, "out_dir": f"data/{folder}"}, seed=0, root=root)
+    one, two = (root / "data" / f / "s.catalog.json" for f in ("one", "two"))
+    assert one.read_bytes() == two.read_bytes()
+    entries = catalog.list_entries(root)
+    assert len(entries) == 2 and entries[0]["id"] == entries[1]["id"]   # same content, same id
+    assert catalog.open(entries[0]["id"], root) == {"v": 1}
+
+
+def test_search_returns_parameters_and_results_with_every_comparison(root):
+    _sweep(root)
+    frame = catalog.search("n0>1000", stage="sw", root=root, columns=["n0", "seed", "slope"])
+    assert isinstance(frame, pd.DataFrame)
+    # each run has a 2-row CSV: one row per CSV row, the JSON values beside them
+    assert sorted(zip(frame["n0"], frame["seed"], frame["slope"])) == [(2000, 0, 2.0)] * 2 + [(2000, 1, 3.0)] * 2
+    counts = {term: len(catalog.search(term, stage="sw", root=root)) // 2 for term in
+              ("n0=500", "n0==500", "n0!=500", "n0<2000", "n0<=2000", "n0>=2000", "seed in 0,1", "seed in [1]",
+               "slope>2.5", "fit.chi2=1.5", "integrator=verlet", "U<0")}
+    assert counts == {"n0=500": 2, "n0==500": 2, "n0!=500": 2, "n0<2000": 2, "n0<=2000": 4, "n0>=2000": 2,
+                      "seed in 0,1": 4, "seed in [1]": 2, "slope>2.5": 1, "fit.chi2=1.5": 4,
+                      "integrator=verlet": 4, "U<0": 2}
+    full = catalog.search(stage="sw", root=root)
+    assert "out_dir" not in full.columns and set(full["status"]) == {"ok"}
+    assert set(full["res.seed"]) == {99}   # a result named like a config key gets its file's stem
+    assert set(full["table"]) == {"tab.csv"}
+
+
+def test_search_names_what_it_cannot_answer(root):
+    _sweep(root)
+    with pytest.raises(catalog.CatalogError, match="no run of stage = sw has a key 'nn0'"):
+        catalog.search("nn0>1000", stage="sw", root=root)
+    with pytest.raises(catalog.CatalogError, match="no column 'slop'"):
+        catalog.search(stage="sw", root=root, columns=["slop"])
+    with pytest.raises(catalog.CatalogError, match="> needs a number"):
+        catalog.search("n0>big", root=root)
+    with pytest.raises(catalog.CatalogError, match="cannot read the condition"):
+        catalog.search("n0", root=root)
+
+
+def test_search_does_not_serve_values_of_a_changed_file(root):
+    _sweep(root)
+    res = root / "data" / "runs" / "n0=500,seed=0" / "res.json"
+    res.write_text(json.dumps({"slope": 1e9}))
+    frame = catalog.search("n0=500", "seed=0", root=root)
+    assert set(frame["status"]) == {"changed"} and not (frame["slope"] == 1e9).any()
+
+
+def test_a_damaged_index_is_named_skipped_and_reported_by_verify(root, capsys):
+    _sweep(root)
+    good = catalog.list_entries(root)[0]
+    bad = root / "data" / "runs" / "n0=500,seed=1" / "sw.catalog.json"
+    bad.write_text('{"catalog": 1, "stage": "sw", "runs": [')          # cut off mid-write
+    with pytest.warns(catalog.CatalogWarning, match=f"skipped damaged catalogue file {bad.relative_to(root)}"):
+        assert len(catalog.search(stage="sw", root=root)) == 3 * 2
+    with pytest.warns(catalog.CatalogWarning):
+        assert catalog.open(good["id"], root) == json.loads((root / good["path"]).read_text())
+    for action in (["list"], ["search", "stage=sw"], ["show", good["id"]], ["export", str(root / "t.csv")]):
+        assert cli_main(["catalog", "--root", str(root), *action]) == 0
+        assert f"skipped damaged catalogue file {bad.relative_to(root)}" in capsys.readouterr().err
+    assert cli_main(["catalog", "--root", str(root), "verify"]) == 1
+    out = capsys.readouterr().out
+    assert f"damaged  {bad.relative_to(root)}: not readable JSON" in out
+    bad.write_text('{"stage": "sw"}')                                   # valid JSON, not an index
+    assert cli_main(["catalog", "--root", str(root), "verify"]) == 1
+    assert "not a catalogue index" in capsys.readouterr().out
+
+
+def test_verify_finds_the_repository_root_or_refuses(root, tmp_path_factory, monkeypatch, capsys):
     path = _h5(root)
-    catalog.register(path, stage="s", config={"rho0": 22.5}, seed=0, root=root)
-    assert len(catalog.list_entries(root, stage="s", where={"rho0": "22.50"})) == 1
-    assert catalog.list_entries(root, where={"rho0": "10"}) == []
-    assert catalog.list_entries(root, stage="other") == []
+    catalog.register(path, stage="s", config={}, root=root)
+    monkeypatch.chdir(root / "data" / "s")                              # inside the repository
+    assert cli_main(["catalog", "verify"]) == 0
+    assert f"1 entries checked under {root}" in capsys.readouterr().err
+    path.write_bytes(b"garbage")
+    assert cli_main(["catalog", "verify"]) == 1
+    assert "changed  data/s/x.h5" in capsys.readouterr().out
+    outside = tmp_path_factory.mktemp("elsewhere")
+    monkeypatch.chdir(outside)
+    assert cli_main(["catalog", "verify"]) == 2
+    assert f"no dvc.yaml in {outside} or any folder above it" in capsys.readouterr().err
+
+
+def test_cli_search_prints_the_asked_columns(root, capsys):
+    _sweep(root)
+    assert cli_main(["catalog", "--root", str(root), "search", "stage=sw", "n0>1000", "seed=1",
+                     "--columns", "n0,seed,slope"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].split() == ["n0", "seed", "slope"] and [ln.split() for ln in lines[1:]] == [["2000", "1", "3.0"]] * 2
+
+
+def test_export_by_extension(root, capsys):
+    _sweep(root)
+    for name in ("t.csv", "t.parquet", "t.json"):
+        assert cli_main(["catalog", "--root", str(root), "export", str(root / name), "seed=0"]) == 0
+    frames = [pd.read_csv(root / "t.csv"), pd.read_parquet(root / "t.parquet"),
+              pd.DataFrame(json.loads((root / "t.json").read_text()))]
+    for frame in frames:
+        assert sorted(frame["n0"]) == [500, 500, 2000, 2000] and set(frame["seed"]) == {0}
+    assert cli_main(["catalog", "--root", str(root), "export", str(root / "t.xlsx")]) == 2
+    assert "suffix must be one of .csv, .parquet, .json" in capsys.readouterr().err
+
+
+def test_show_joins_the_untracked_run_record(root, capsys):
+    from kinwave.pipeline import stage_wrapper
+
+    out = safe_write.write_json(root / "data" / "s" / "r.json", {"v": 1})
+    entries = catalog.register_run([out], stage="s", config={}, root=root)
+    stage_wrapper.write_run_record("s", root, entries, started="2026-01-01T00:00:00+00:00", wall_s=1.25)
+    assert cli_main(["catalog", "--root", str(root), "show", entries[0]["id"]]) == 0
+    shown = json.loads(capsys.readouterr().out)
+    assert shown["status"] == "ok" and shown["run"]["wall_s"] == 1.25 and "commit" in shown["run"]["git"]
+    assert catalog.search(root=root)["run.wall_s"].tolist() == [1.25]
 
 
 def test_changed_and_missing_files_are_not_served(root):
@@ -67,25 +220,7 @@ def test_atomic_write_leaves_nothing_on_failure(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out.json"]
 
 
-def test_cli_list_show_verify_export(root, capsys):
-    path = _h5(root)
-    entry = catalog.register(path, stage="s", config={"rho0": 1.0}, seed=1, root=root)
-    assert cli_main(["catalog", "--root", str(root), "list", "--stage", "s", "--where", "rho0=1"]) == 0
-    assert entry["id"] in capsys.readouterr().out
-    assert cli_main(["catalog", "--root", str(root), "show", entry["id"]]) == 0
-    assert json.loads(capsys.readouterr().out)["status"] == "ok"
-    assert cli_main(["catalog", "--root", str(root), "export", str(root / "cat.csv")]) == 0
-    assert "config.rho0" in (root / "cat.csv").read_text()
-    path.write_bytes(b"garbage")
-    assert cli_main(["catalog", "--root", str(root), "verify"]) == 1
-    assert cli_main(["catalog", "--root", str(root), "show", "zzzz"]) == 2
-
-
 def test_provenance_counts_sources_not_pipeline_outputs_as_uncommitted(tmp_path):
-    import subprocess
-
-    from kinwave.io import provenance
-
     def git(*args):
         subprocess.run(["git", *args], cwd=tmp_path, check=True, capture_output=True)
 

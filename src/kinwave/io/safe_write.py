@@ -36,26 +36,37 @@ def write_text(path: str | os.PathLike[str], text: str) -> Path:
 
 def write_json(path: str | os.PathLike[str], obj: Any) -> Path:
     """Atomically write ``obj`` as indented JSON (NaN is written as null)."""
-    return write_text(path, json.dumps(_nan_to_none(obj), indent=2, sort_keys=False) + "\n")
+    return write_text(path, json.dumps(nan_to_none(obj), indent=2, sort_keys=False) + "\n")
+
+
+# What matplotlib would write that changes from run to run: the date in PDF and SVG metadata, and
+# SVG's element ids (random unless salted). Without them the same figure gives the same bytes.
+_FIGURE_METADATA = {"png": {}, "pdf": {"CreationDate": None}, "svg": {"Date": None}}
 
 
 def save_figure(fig: Any, path: str | os.PathLike[str], dpi: int = 100) -> Path:
-    """Atomically save a matplotlib figure as PNG at ``dpi`` (the paper_figures budget), then close it."""
+    """Atomically save a matplotlib figure at ``dpi``, as PNG, PDF or SVG by the suffix of
+    ``path``, with no date or random id in it (same figure, same bytes), then close it."""
+    import matplotlib
     import matplotlib.pyplot as plt
 
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=dpi, format="png")
+    fmt = Path(path).suffix.lower().lstrip(".")
+    if fmt not in _FIGURE_METADATA:
+        raise ValueError(f"figure path {path}: suffix must be one of "
+                         f"{', '.join('.' + k for k in _FIGURE_METADATA)}, got {Path(path).suffix!r}")
+    with atomic_path(path) as tmp, matplotlib.rc_context({"svg.hashsalt": "kinwave"}):
+        fig.savefig(tmp, dpi=dpi, format=fmt, metadata=_FIGURE_METADATA[fmt])
     plt.close(fig)
     return Path(path)
 
 
-def _nan_to_none(obj: Any) -> Any:
+def nan_to_none(obj: Any) -> Any:
     if isinstance(obj, float) and obj != obj:  # NaN
         return None
     if isinstance(obj, dict):
-        return {k: _nan_to_none(v) for k, v in obj.items()}
+        return {k: nan_to_none(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_nan_to_none(v) for v in obj]
+        return [nan_to_none(v) for v in obj]
     if hasattr(obj, "tolist") and hasattr(obj, "dtype"):  # numpy scalar or array
-        return _nan_to_none(obj.tolist())
+        return nan_to_none(obj.tolist())
     return obj

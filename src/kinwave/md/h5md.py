@@ -1,20 +1,29 @@
 """MD trajectories in the H5MD layout (https://www.nongnu.org/h5md/), written as a run goes.
 
-    /h5md                        version [1, 1]; author (name), creator (name "kinwave", version)
+    /h5md                        version [1, 1]; author (name: the configured user, see
+                                 :func:`author_name`), creator (name "kinwave", version)
+    /h5md/modules/units          version [1, 0], system "SI": every ``unit`` attribute is an H5MD
+                                 unit string (CGS values written in SI notation: "cm", "cm s-1", "s")
     /particles/tube/box          dimension 2, boundary ["none", "periodic"]; edges [W, L] (cm)
     /particles/tube/position     value (T, N, 2) float32 cm; step (T,) int64; time (T,) float64 s
     /particles/tube/velocity     value (T, N, 2) float32 cm s-1; step; time
     /parameters                  attributes: rho0, dt, integrator, W, L, a, m, k_n, ... seed
     /                            attribute complete: False until the run finished; provenance
+                                 (:func:`kinwave.io.provenance.to_hdf5_attrs`: nothing run-dependent)
 
 Precision: single precision is what the analysis needs, binning discs into regions of 1 cm and
 averaging velocities of ~100 cm/s: float32 resolves positions to ~1e-6 cm at L = 15 and velocities
 to ~1e-5 cm/s, far below the statistical errors. Values are chunked (100 frames) and compressed
 (shuffle + gzip), about 4 bytes a disc and frame for both datasets together.
+
+The layout is 2-D (the paper's tube), which pyh5md reads as it is; MDAnalysis reads only 3-D boxes
+with a box per frame and length units in Angstrom or nm, so ``kinwave export`` writes a copy it
+opens (:mod:`kinwave.io.h5md_export`).
 """
 
 from __future__ import annotations
 
+import getpass
 import os
 from pathlib import Path
 from typing import Any
@@ -54,8 +63,10 @@ class Writer:
 
     @classmethod
     def create(cls, path: str | os.PathLike[str], *, n_particles: int, box: tuple[float, float],
-               parameters: dict[str, Any], provenance: dict[str, Any] | None = None) -> Writer:
-        """A new file (an existing one is replaced), marked incomplete."""
+               parameters: dict[str, Any], provenance: dict[str, Any] | None = None,
+               author: str | None = None) -> Writer:
+        """A new file (an existing one is replaced), marked incomplete. ``author`` defaults to
+        :func:`author_name` of the provenance's config."""
         from kinwave.io import provenance as prov
 
         Path(path).parent.mkdir(parents=True, exist_ok=True)
@@ -65,10 +76,14 @@ class Writer:
             prov.to_hdf5_attrs(fh, provenance)
         h5 = fh.create_group("h5md")
         h5.attrs["version"] = np.array([1, 1], dtype=np.int32)
-        h5.create_group("author").attrs["name"] = "kinwave"
+        name = author if author is not None else author_name((provenance or {}).get("config", {}))
+        h5.create_group("author").attrs["name"] = name
         creator = h5.create_group("creator")
         creator.attrs["name"] = "kinwave"
         creator.attrs["version"] = __version__
+        units = h5.create_group("modules/units")
+        units.attrs["version"] = np.array([1, 0], dtype=np.int32)
+        units.attrs["system"] = "SI"
         grp = fh.create_group(GROUP)
         bx = grp.create_group("box")
         bx.attrs["dimension"] = 2
@@ -145,6 +160,18 @@ class Writer:
         self.flush()
         self._fh.attrs["complete"] = bool(complete)
         self._fh.close()
+
+
+def author_name(config: dict[str, Any]) -> str:
+    """The H5MD author: the config's ``author`` (a person, set once so that every machine writes
+    the same bytes), else the login name of the user running it ($USER), else "unknown"."""
+    configured = config.get("author")
+    if isinstance(configured, str) and configured.strip():
+        return configured.strip()
+    try:
+        return os.environ.get("USER") or getpass.getuser()
+    except (KeyError, OSError):  # no passwd entry for the uid (some containers)
+        return "unknown"
 
 
 def is_complete(path: str | os.PathLike[str]) -> bool:

@@ -1,10 +1,16 @@
-"""The ``kinwave`` command: catalogue queries and benchmarks.
+"""The ``kinwave`` command: catalogue queries, trajectory export and benchmarks.
 
-    kinwave catalog list [--stage S] [--where key=value ...]
-    kinwave catalog show ID
-    kinwave catalog verify
-    kinwave catalog export FILE.csv|FILE.parquet
-    kinwave bench NAME [args...]      (NAME: interfaces, md, ...)
+    kinwave catalog search [CONDITION ...] [--columns a,b,c]   runs with parameters and results
+    kinwave catalog list [--stage S] [CONDITION ...]           registered files
+    kinwave catalog show ID                                    one entry, its status and run record
+    kinwave catalog verify                                     non-zero exit on a missing, changed or damaged entry
+    kinwave catalog export FILE.csv|.parquet|.json [CONDITION ...] [--columns ...]
+    kinwave export TRAJECTORY.h5 TARGET.h5md [--thickness T]   a copy MDAnalysis opens
+    kinwave bench NAME [args...]                               (NAME: interfaces, md)
+
+A CONDITION is KEY OP VALUE, OP one of = == != < <= > >= in: stage=interfaces 'n0>1000'
+'seed in 0,1,2' (quote it for the shell). The catalogue commands work from anywhere inside the
+repository (they walk up to the folder holding dvc.yaml) and refuse outside it.
 """
 
 from __future__ import annotations
@@ -13,6 +19,8 @@ import argparse
 import importlib
 import json
 import sys
+import warnings
+from pathlib import Path
 from typing import Any
 
 from kinwave.io import catalog
@@ -22,98 +30,144 @@ BENCHES = {
     "interfaces": "kinwave.interfaces.bench",
     "md": "kinwave.md.bench",
 }
+EXPORT_FORMATS = (".csv", ".parquet", ".json")
 
 
-def _parse_where(items: list[str]) -> dict[str, str]:
-    out = {}
-    for item in items:
-        if "=" not in item:
-            raise SystemExit(f"--where expects key=value, got {item!r}")
-        k, v = item.split("=", 1)
-        out[k] = v
-    return out
+def _columns(text: str | None) -> list[str] | None:
+    return None if text is None else [c.strip() for c in text.split(",") if c.strip()]
 
 
-def _flat_row(entry: dict[str, Any]) -> dict[str, Any]:
-    row = {k: entry.get(k) for k in ("id", "stage", "path", "seed", "created")}
-    row["commit"] = entry.get("git", {}).get("commit", "")[:10]
+def _default_columns(frame: Any, terms: list[str]) -> list[str]:
+    """What ``search`` prints without ``--columns``: where the run is, and the keys asked about."""
+    keys = [catalog.parse_term(t)[0] for t in terms]
+    wanted = ["stage", "folder", "seed", *[k for k in keys if k not in ("stage", "folder", "seed")], "status"]
+    return [c for c in dict.fromkeys(wanted) if c in frame.columns]
 
-    def walk(prefix: str, node: Any) -> None:
-        if isinstance(node, dict):
-            for k, v in node.items():
-                walk(f"{prefix}{k}.", v)
-        elif not isinstance(node, list):
-            row["config." + prefix[:-1]] = node
 
-    walk("", entry.get("config", {}))
-    return row
+def _write_table(frame: Any, path: str) -> None:
+    suffix = Path(path).suffix.lower()
+    if suffix not in EXPORT_FORMATS:
+        raise catalog.CatalogError(f"export file {path}: suffix must be one of {', '.join(EXPORT_FORMATS)}")
+    from kinwave.io import safe_write
+
+    with safe_write.atomic_path(path) as tmp:
+        if suffix == ".csv":
+            frame.to_csv(tmp, index=False)
+        elif suffix == ".parquet":
+            frame.to_parquet(tmp, index=False)
+        else:
+            tmp.write_text(frame.to_json(orient="records", indent=2) + "\n")
 
 
 def _catalog(args: argparse.Namespace) -> int:
+    root = catalog.find_root(args.root)
+    if args.action == "search":
+        frame = catalog.search(*args.conditions, root=root, columns=_columns(args.columns))
+        if frame.empty:
+            print("no run matches", file=sys.stderr)
+            return 0
+        shown = frame if args.columns else frame[_default_columns(frame, args.conditions)]
+        print(shown.to_string(index=False))
+        print(f"{len(frame)} rows", file=sys.stderr)
+        return 0
     if args.action == "list":
-        entries = catalog.list_entries(args.root, stage=args.stage, where=_parse_where(args.where))
+        entries = catalog.list_entries(root, stage=args.stage, terms=args.conditions)
         for e in entries:
-            st = catalog.status(e, args.root).state
-            print(f"{e['id']}  {e['stage']:<16} {st:<8} {e['path']}")
+            print(f"{e['id']}  {e['stage']:<16} {catalog.status(e, root).state:<8} {e['path']}")
         print(f"{len(entries)} entries", file=sys.stderr)
         return 0
     if args.action == "show":
-        entry = catalog.find(args.id, args.root)
-        entry = {**entry, "status": catalog.status(entry, args.root).state}
-        print(json.dumps(entry, indent=2))
+        entry = catalog.find(args.id, root)
+        print(json.dumps({**entry, "status": catalog.status(entry, root).state}, indent=2))
         return 0
     if args.action == "verify":
+        found = catalog.scan(root)
         bad = 0
-        for e in catalog.list_entries(args.root):
-            st = catalog.status(e, args.root)
+        for e in found.entries:
+            st = catalog.status(e, root)
             if st.state != "ok":
                 bad += 1
                 print(f"{st.entry_id}  {st.state:<8} {st.path}")
-        print(f"{bad} entries missing or changed", file=sys.stderr)
-        return 1 if bad else 0
+        for name, why in found.damaged:
+            print(f"{'-' * 12}  damaged  {name}: {why}")
+        print(f"{len(found.entries)} entries checked under {root}: {bad} missing or changed, "
+              f"{len(found.damaged)} damaged catalogue files", file=sys.stderr)
+        return 1 if bad or found.damaged else 0
     if args.action == "export":
-        import pandas as pd
-
-        frame = pd.DataFrame([_flat_row(e) for e in catalog.list_entries(args.root)])
-        if args.file.endswith(".parquet"):
-            frame.to_parquet(args.file)
-        else:
-            frame.to_csv(args.file, index=False)
-        print(f"{len(frame)} entries written to {args.file}", file=sys.stderr)
+        frame = catalog.search(*args.conditions, root=root, columns=_columns(args.columns))
+        _write_table(frame, args.file)
+        print(f"{len(frame)} rows written to {args.file}", file=sys.stderr)
         return 0
     raise AssertionError(args.action)
 
 
-def main(argv: list[str] | None = None) -> int:
+def _export(args: argparse.Namespace) -> int:
+    from kinwave.io.h5md_export import ExportError, export_for_mdanalysis
+
+    try:
+        target = export_for_mdanalysis(args.trajectory, args.target, thickness=args.thickness)
+    except (ExportError, OSError) as exc:
+        print(f"kinwave export: {exc}", file=sys.stderr)
+        return 2
+    print(f"wrote {target} (open with MDAnalysis.Universe({str(target)!r}))", file=sys.stderr)
+    return 0
+
+
+def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="kinwave", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
 
     cat = sub.add_parser("catalog", help="query the data catalogue")
-    cat.add_argument("--root", default=".", help="repository root (default: current directory)")
+    cat.add_argument("--root", default=None,
+                     help="a folder inside the repository (default: the current directory)")
     csub = cat.add_subparsers(dest="action", required=True)
-    lst = csub.add_parser("list", help="list entries")
+    search = csub.add_parser("search", help="runs with their parameters and result values, as a table")
+    search.add_argument("conditions", nargs="*", metavar="CONDITION")
+    search.add_argument("--columns", help="comma-separated columns to print (default: stage, folder, "
+                                          "seed, the keys of the conditions, status)")
+    lst = csub.add_parser("list", help="registered files")
     lst.add_argument("--stage")
-    lst.add_argument("--where", nargs="*", default=[], metavar="KEY=VALUE")
-    show = csub.add_parser("show", help="show one entry")
+    lst.add_argument("conditions", nargs="*", metavar="CONDITION", help="conditions on the config")
+    show = csub.add_parser("show", help="one entry, with its status and run record")
     show.add_argument("id")
-    csub.add_parser("verify", help="report entries whose file is missing or changed")
-    exp = csub.add_parser("export", help="export every entry to CSV or Parquet")
+    csub.add_parser("verify", help="report entries whose file is missing or changed, and damaged catalogue files")
+    exp = csub.add_parser("export", help="the search table to CSV, Parquet or JSON (by the file's suffix)")
     exp.add_argument("file")
+    exp.add_argument("conditions", nargs="*", metavar="CONDITION")
+    exp.add_argument("--columns")
+
+    traj = sub.add_parser("export", help="copy an H5MD trajectory into a file MDAnalysis opens")
+    traj.add_argument("trajectory")
+    traj.add_argument("target", help="the copy, *.h5md")
+    traj.add_argument("--thickness", type=float, default=None,
+                      help="slab thickness in the trajectory's length unit (default: one disc diameter 2a)")
 
     bench = sub.add_parser("bench", help="run a benchmark (prints JSON)")
     bench.add_argument("name", choices=sorted(BENCHES))
     bench.add_argument("rest", nargs=argparse.REMAINDER)
+    return parser
 
-    args = parser.parse_args(argv)
-    try:
-        if args.command == "catalog":
-            return _catalog(args)
-        module = importlib.import_module(BENCHES[args.name])
-        return int(module.main(args.rest) or 0)
-    except catalog.CatalogError as exc:
-        print(f"kinwave: {exc}", file=sys.stderr)
-        return 2
+
+def _warn(message: Any, category: Any, *_: Any, **__: Any) -> None:
+    print(f"kinwave: {message}", file=sys.stderr)
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", catalog.CatalogWarning)
+        warnings.showwarning = _warn
+        try:
+            if args.command == "catalog":
+                return _catalog(args)
+            if args.command == "export":
+                return _export(args)
+            module = importlib.import_module(BENCHES[args.name])
+            return int(module.main(args.rest) or 0)
+        except catalog.CatalogError as exc:
+            print(f"kinwave: {exc}", file=sys.stderr)
+            return 2
 
 
 if __name__ == "__main__":

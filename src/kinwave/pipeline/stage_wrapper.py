@@ -15,9 +15,10 @@ What the wrapper guarantees, so that no stage has to:
   half-written file behind;
 - before the first byte is written to a folder, the run holds a lock on it (a second run on the
   same output folder stops at once, naming the folder and the holder);
-- after the renames, every output is registered in the catalogue (:mod:`kinwave.io.catalog`);
+- after the renames, every output is registered in the catalogue (:mod:`kinwave.io.catalog`: one
+  index per stage and output folder, holding only what config, seed, code and data determine);
 - the stage's wall time and the run's provenance that varies from run to run (time, host, commit)
-  go to an untracked record under ``.kinwave/`` (:func:`run_record_path`), never into the outputs.
+  go to an untracked record under ``.kinwave/`` (:func:`write_run_record`), never into the outputs.
 
 Importing this module registers the OmegaConf resolver ``kw_run_name`` used in ``conf/`` to give
 every Hydra job (and every multirun job) its own output directory:
@@ -72,14 +73,35 @@ def provenance_record(cfg: DictConfig, *, stage: str, seed: int | None) -> dict[
 
 
 def register_all(paths: list[str | Path], *, stage: str, cfg: DictConfig, seed: int | None) -> list[dict[str, Any]]:
-    """Register every finished output of a stage in the catalogue (stages not yet on :func:`stage`)."""
-    conf = config_dict(cfg)
-    return [catalog.register(p, stage=stage, config=conf, seed=seed, root=project_root()) for p in paths]
+    """Register every finished output of a stage in the catalogue and write its run record
+    (stages not yet on :func:`stage`; their wall time is not known here)."""
+    root = project_root()
+    entries = catalog.register_run(paths, stage=stage, config=config_dict(cfg), seed=seed, root=root)
+    write_run_record(stage, root, entries)
+    return entries
 
 
 def run_record_path(stage: str, root: Path | None = None) -> Path:
     """The untracked record of a stage's last run: ``.kinwave/runs/<stage>.json``."""
     return (root or project_root()) / RECORD_DIR / "runs" / f"{stage}.json"
+
+
+def write_run_record(stage: str, root: Path, entries: list[dict[str, Any]], *, started: str | None = None,
+                     wall_s: float | None = None) -> Path:
+    """Write what varies from run to run (time, host, commit, wall time, command line) beside the
+    outputs it made, never into them: ``.kinwave/runs/<stage>.json`` holds the stage's last run and
+    ``.kinwave/runs/<stage>/<hash of its output paths>.json`` the last run of each output set (one
+    per job of a sweep), which the catalogue joins to its entries by path and SHA-256."""
+    outputs = [{"path": e["path"], "sha256": e["sha256"], "id": e["id"]} for e in entries]
+    record = {"stage": stage, "started": started, **provenance.run_facts(root),
+              "wall_s": None if wall_s is None else round(wall_s, 3), "argv": sys.argv[1:], "outputs": outputs}
+    text = json.dumps(record, indent=2) + "\n"
+    key = hashlib.sha256("\0".join(sorted(o["path"] for o in outputs)).encode()).hexdigest()[:16]
+    latest = run_record_path(stage, root)
+    for path in (latest.with_suffix("") / f"{key}.json", latest):
+        path.parent.mkdir(parents=True, exist_ok=True)
+        safe_write.write_text(path, text)
+    return latest
 
 
 class OutputLockedError(RuntimeError):
@@ -157,19 +179,16 @@ class Outputs:
         safe_write.save_figure(fig, self.path(final), dpi=dpi)
         return Path(final)
 
-    def commit(self) -> list[Path]:
-        """Rename every staged file onto its final path, then register them all in the catalogue."""
+    def commit(self) -> list[dict[str, Any]]:
+        """Rename every staged file onto its final path, then register them all in the catalogue
+        (one index per output folder); returns their catalogue entries."""
         for tmp, final in self._staged:
             if not tmp.is_file():
                 raise RuntimeError(f"stage {self.stage}: nothing was written for {final}")
         for tmp, final in self._staged:
             os.replace(tmp, final)
-        finals = [final for _, final in self._staged]
-        conf = config_dict(self.cfg)
-        seed = self.cfg.get("seed")
-        for final in finals:
-            catalog.register(final, stage=self.stage, config=conf, seed=seed, root=self.root)
-        return finals
+        return catalog.register_run([final for _, final in self._staged], stage=self.stage,
+                                    config=config_dict(self.cfg), seed=self.cfg.get("seed"), root=self.root)
 
     def discard(self) -> None:
         """Remove every staged file (the stage failed): the final paths keep what they held."""
@@ -194,21 +213,16 @@ def run_stage(name: str, fn: Callable[[DictConfig, Outputs], None], cfg: DictCon
     _log(f"stage {name}: started")
     try:
         fn(cfg, out)
-        finals = out.commit()
+        entries = out.commit()
     except BaseException:
         out.discard()
         raise
     finally:
         out.release()
     wall = time.perf_counter() - clock
-    record = {"stage": name, "started": start, "wall_s": round(wall, 3), "host": os.uname().nodename,
-              "git": provenance.git_commit(root), "argv": sys.argv[1:],
-              "outputs": [str(p) for p in finals]}
-    record_path = run_record_path(name, root)
-    record_path.parent.mkdir(parents=True, exist_ok=True)
-    safe_write.write_text(record_path, json.dumps(record, indent=2) + "\n")
-    _log(f"stage {name}: done in {wall:.1f} s, {len(finals)} outputs")
-    return finals
+    write_run_record(name, root, entries, started=start, wall_s=wall)
+    _log(f"stage {name}: done in {wall:.1f} s, {len(entries)} outputs")
+    return [root / e["path"] for e in entries]
 
 
 def stage(name: str, config_name: str | None = None) -> Callable[[Callable[[DictConfig, Outputs], None]],
