@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from kinwave.continuum.closure import bagnold_closure, uniform_flux
+from kinwave.io import catalog
 
 ROOT = Path(__file__).resolve().parents[1]
 RHO_B = 1.0 / (np.pi * 0.1**2)
@@ -56,7 +57,7 @@ def test_stage_writes_all_outputs_with_recovered_calibration(tmp_path):
     out = tmp_path / "out"
     for name in ("bagnold.json", "bagnold_tables.md", "bagnold_flux_fit.png", "bagnold_wave_speed.png", "bagnold_dispersion.png", "bagnold_stability.png",
                  "bagnold_solver_speed_vs_error.png"):
-        assert (out / name).is_file() and (out / f"{name}.catalog.json").is_file()
+        assert (out / name).is_file() and catalog.entry_for(out / name, out) is not None
     rep = json.loads((out / "bagnold.json").read_text())
     free = rep["fit"]["p_max_free"]
     # synthetic truth recovered within 4 sigma of the fit's own error

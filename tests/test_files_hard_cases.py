@@ -100,6 +100,7 @@ def test_registered_file_that_changed_is_refused_even_where_hdf5_cannot_tell(h5,
 
 
 def test_registered_file_truncated_later_is_refused(h5, tmp_path, capsys):
+    (tmp_path / "dvc.yaml").write_text("stages: {}\n")  # verify looks for the repository root
     entry = catalog.register(h5, stage="md_run", config={}, seed=0, root=tmp_path)
     h5.write_bytes(h5.read_bytes()[:1000])
     with pytest.raises(catalog.CatalogError, match="has changed"):
@@ -158,6 +159,7 @@ def test_stage_killed_halfway_leaves_no_final_file_and_nothing_registered(tmp_pa
 
 
 def test_rerun_killed_halfway_does_not_pass_for_the_complete_run_before_it(tmp_path, capsys):
+    (tmp_path / "dvc.yaml").write_text("stages: {}\n")  # verify looks for the repository root
     run_stage(tmp_path, "complete", kill_halfway=False)
     before = {e["path"]: e for e in catalog.list_entries(tmp_path)}
     assert sorted(before) == ["data/md_run/field.h5", "data/md_run/summary.json"]
@@ -180,7 +182,7 @@ def test_registering_a_truncated_file_is_refused_naming_it(h5, tmp_path):
     h5.write_bytes(h5.read_bytes()[:1000])
     with pytest.raises(catalog.CatalogError, match=re.escape(f"{h5}: not a readable HDF5 file: truncated")):
         catalog.register(h5, stage="md_run", config={}, seed=0, root=tmp_path)
-    assert not h5.with_name(h5.name + catalog.SIDECAR_SUFFIX).exists()
+    assert catalog.entry_for(h5, tmp_path) is None
 
 
 def test_registering_a_file_with_a_corrupt_chunk_is_refused(h5, tmp_path):

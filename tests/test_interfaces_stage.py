@@ -35,7 +35,7 @@ def test_stage_writes_registered_outputs(tmp_path):
     _run([*REDUCED, f"out_dir={tmp_path}/data", f"figures_dir={tmp_path}/figs"])
     paths = {name: tmp_path / ("data" if name.endswith(".h5") else "figs") / name for name in OUTPUTS}
     for path in paths.values():
-        entry = json.loads(path.with_name(path.name + catalog.SIDECAR_SUFFIX).read_text())
+        entry = catalog.entry_for(path, tmp_path)
         assert entry["stage"] == "interfaces" and entry["seed"] == 0
         assert entry["sha256"] == catalog.sha256_of(path)
         assert entry["config"]["n0"] == 600 and entry["config"]["count"]["seeds"] == 30

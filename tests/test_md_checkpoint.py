@@ -13,6 +13,7 @@ import h5py
 import numpy as np
 import pytest
 
+from kinwave.io import catalog
 from kinwave.md import checkpoint, h5md
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -64,7 +65,7 @@ def test_killed_run_resumes_bit_for_bit(tmp_path: Path) -> None:
                 key = f"particles/tube/{name}/{ds}"
                 np.testing.assert_array_equal(fa[key][...], fb[key][...])
         assert fa["particles/tube/position/value"].shape[0] == 2001  # t = 0, 5 ms, ..., 10 s
-    assert (killed / "trajectory.h5.catalog.json").is_file()
+    assert catalog.entry_for(killed / "trajectory.h5", killed) is not None
 
 
 @pytest.mark.parametrize("integrator", ["verlet", "gear5"])

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from kinwave import md
+from kinwave.io import catalog
 from kinwave.md import h5md
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -70,7 +71,7 @@ def test_stage_blow_up_leaves_the_file_marked_incomplete(tmp_path: Path) -> None
     assert res.returncode != 0
     assert "BlowUpError" in res.stderr and "time step dt = 0.001 s is too large" in res.stderr
     assert not h5md.is_complete(tmp_path / "trajectory.h5")
-    assert not (tmp_path / "trajectory.h5.catalog.json").exists()
+    assert catalog.entry_for(tmp_path / "trajectory.h5", tmp_path) is None
 
 
 def test_frames_beyond_the_buffer_are_written_in_order(tmp_path: Path) -> None:

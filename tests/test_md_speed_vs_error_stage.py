@@ -10,6 +10,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from kinwave.io import catalog
+
 ROOT = Path(__file__).resolve().parents[1]
 # The paper scene, but short: 2 s observable runs, few dts (verlet 1e-4 and the reference get 2
 # runs), one cost repeat, no sweep scenes.
@@ -28,7 +30,7 @@ def test_reduced_stage_outputs_and_a_recommendation_derived_from_them(tmp_path: 
     assert res.returncode == 0, res.stderr[-3000:]
     for name in ("md_speed_vs_error.json", "md_speed_vs_error.png"):
         assert (tmp_path / name).stat().st_size > 0
-        assert (tmp_path / f"{name}.catalog.json").exists()
+        assert catalog.entry_for(tmp_path / name, tmp_path) is not None
     r = json.loads((tmp_path / "md_speed_vs_error.json").read_text())
 
     v = r["stability"]["verlet"]

@@ -84,7 +84,7 @@ def test_rows_are_read_from_the_registered_outputs(outputs):
                                divide_by="model.w", paper_value=2 / 3, config_keys=["n0", "seed"]), outputs, SIGMA)
     assert (m0.value, m0.error) == (pytest.approx(2.0), pytest.approx(0.04))
     assert m0.verdict.startswith("differs") and m0.z == pytest.approx((2.0 - 2 / 3) / 0.04)
-    entry = json.loads((outputs / "paper_figures" / "interfaces.json.catalog.json").read_text())
+    entry = catalog.entry_for(outputs / "paper_figures" / "interfaces.json", outputs)
     assert m0.catalog_id == entry["id"] and "n0=400, seed=3" in m0.config
 
     u = report.build_row(spec(source="paper_figures/waves.csv", where={"rho0": 10}, value="U", error="U_err",
@@ -212,5 +212,5 @@ def test_report_stage_on_synthetic_outputs_of_every_declared_row(tmp_path):
         link = os.path.relpath(tmp_path / fig["file"], out)
         assert f"]({link})" in md and (out / link).is_file()
         assert base64.b64encode((tmp_path / fig["file"]).read_bytes()).decode() in page
-    side = json.loads((out / "REPORT.md.catalog.json").read_text())
+    side = catalog.entry_for(out / "REPORT.md", tmp_path)
     assert side["stage"] == "report" and side["config"]["rows"] == rows

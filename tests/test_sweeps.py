@@ -13,7 +13,6 @@ the environment.
 from __future__ import annotations
 
 import itertools
-import json
 import os
 import re
 import shutil
@@ -51,6 +50,7 @@ def copy_project(dest: Path) -> Path:
     for name in ("stages", "conf"):
         shutil.copytree(ROOT / name, dest / name, ignore=shutil.ignore_patterns("__pycache__"))
     (dest / "conf" / f"{STAGE}_reduced.yaml").write_text(REDUCED)
+    (dest / "dvc.yaml").write_text("stages: {}\n")  # marks the repository root for `kinwave catalog`
     return dest
 
 
@@ -75,12 +75,11 @@ def jobs(grid: dict[str, list[int]] = GRID) -> list[dict[str, int]]:
 def check_one_registered_output_per_job(root: Path, grid: dict[str, list[int]] = GRID) -> None:
     for job in jobs(grid):
         job_dir = root / "data" / "runs" / STAGE / ",".join(f"{k}={v}" for k, v in job.items())
-        outputs = [p for p in job_dir.iterdir() if not p.name.endswith(catalog.SIDECAR_SUFFIX)]
+        outputs = [p for p in job_dir.iterdir() if not p.name.endswith(catalog.INDEX_SUFFIX)]
         assert outputs, f"job {job} wrote nothing in {job_dir}"
         for out in outputs:
-            side = out.with_name(out.name + catalog.SIDECAR_SUFFIX)
-            assert side.is_file(), f"{out} has no catalogue sidecar"
-            entry = json.loads(side.read_text())
+            entry = catalog.entry_for(out, root)
+            assert entry is not None, f"{out} has no catalogue entry"
             assert entry["stage"] == STAGE
             assert entry["sha256"] == catalog.sha256_of(out)
             assert {k: entry["config"][k] for k in job} == job
@@ -100,16 +99,15 @@ def test_submitit_local_sweep_runs_each_job_as_its_own_submitit_job(tmp_path):
     root = copy_project(tmp_path)
     run_sweep(root, "local_jobs")
     check_one_registered_output_per_job(root)
-    # the whole sweep exports to one table, a row per output with its parameters (CSV and Parquet)
+    # the whole sweep exports to one table, a row per job with its parameters and results
     entries = catalog.list_entries(root, stage=STAGE)
-    for name in ("sweep.csv", "sweep.parquet"):
-        assert cli_main(["catalog", "--root", str(root), "export", str(tmp_path / name)]) == 0
-    frames = [pd.read_csv(tmp_path / "sweep.csv"), pd.read_parquet(tmp_path / "sweep.parquet")]
+    for name in ("sweep.csv", "sweep.parquet", "sweep.json"):
+        assert cli_main(["catalog", "--root", str(root), "export", str(tmp_path / name), f"stage={STAGE}"]) == 0
+    frames = [pd.read_csv(tmp_path / "sweep.csv"), pd.read_parquet(tmp_path / "sweep.parquet"),
+              pd.read_json(tmp_path / "sweep.json")]
     for frame in frames:
-        assert sorted(frame["id"]) == sorted(e["id"] for e in entries)
-        per_job = frame.groupby(["config.n0", "config.seed"]).size()
-        assert sorted(per_job.index) == sorted((j["n0"], j["seed"]) for j in jobs())
-        assert per_job.nunique() == 1  # every job registered the same set of outputs
+        assert sorted(" ".join(frame["ids"]).split()) == sorted(e["id"] for e in entries)
+        assert sorted(zip(frame["n0"], frame["seed"])) == sorted((j["n0"], j["seed"]) for j in jobs())
     # each Hydra job went through submitit: a job folder with its pickled result, one per job
     results = sorted((root / ".hydra_runs" / STAGE).glob("multirun-*/.submitit/*/*_result.pkl"))
     assert len(results) == len(jobs())

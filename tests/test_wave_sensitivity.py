@@ -13,6 +13,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from kinwave.io import catalog
 from kinwave.studies.wave_sensitivity import densest_track
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -39,7 +40,7 @@ def tiny(tmp_path_factory) -> tuple[Path, dict]:
 def test_outputs_and_structure(tiny):
     out, res = tiny
     for name in ("wave_sensitivity.json", "wave_sensitivity.md", "wave_sensitivity.png"):
-        assert (out / name).is_file() and (out / f"{name}.catalog.json").is_file()
+        assert (out / name).is_file() and catalog.entry_for(out / name, out) is not None
     assert set(res["variants"]) == {"mass_quarter", "mass_quadruple"}
     for name, points in res["variants"].items():
         assert set(points) == {"10.0"}

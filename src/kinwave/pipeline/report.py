@@ -134,11 +134,10 @@ def verdict(value: float, error: float | None, paper: float, paper_error: float 
 
 
 def _provenance(source: Path, root: Path, keys: list[str]) -> tuple[str, str, str | None]:
-    """``(catalogue id, config summary, problem)`` of a source file from its sidecar."""
-    side = source.with_name(source.name + catalog.SIDECAR_SUFFIX)
-    if not side.is_file():
+    """``(catalogue id, config summary, problem)`` of a source file from its catalogue entry."""
+    entry = catalog.entry_for(source, root)
+    if entry is None:
         return "", "", f"{source} has no catalogue entry"
-    entry = json.loads(side.read_text())
     state = catalog.status(entry, root).state
     if state != "ok":
         return entry["id"], "", f"{source} {state} since catalogue entry {entry['id']} was registered"
@@ -149,8 +148,6 @@ def _provenance(source: Path, root: Path, keys: list[str]) -> tuple[str, str, st
             parts.append(f"{key}={lookup(cfg, key)}")
         except KeyError:
             parts.append(f"{key}=?")
-    git = entry.get("git", {})
-    parts.append(f"commit {git.get('commit', 'unknown')[:10]}{' (uncommitted changes)' if git.get('dirty') else ''}")
     return entry["id"], ", ".join(parts), None
 
 
@@ -186,8 +183,8 @@ def build_row(spec: dict[str, Any], root: Path, sigma: float) -> Row:
 
 def build_figure(spec: dict[str, Any], root: Path) -> Figure:
     path = root / spec["file"]
-    side = path.with_name(path.name + catalog.SIDECAR_SUFFIX)
-    cat_id = json.loads(side.read_text())["id"] if side.is_file() else ""
+    entry = catalog.entry_for(path, root)
+    cat_id = entry["id"] if entry else ""
     return Figure(spec["name"], path, spec.get("paper", ""), cat_id, path.is_file())
 
 
