@@ -14,8 +14,10 @@ export PATH := $(CURDIR)/$(VENV)/bin:$(PATH)
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV) || python3 -m venv $(VENV)
 
-$(VENV)/.installed: pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+# Every dependency at the version in requirements.lock (scripts/lock_env.py writes it; README:
+# "A pinned environment"), then kinwave itself from this checkout.
+$(VENV)/.installed: pyproject.toml requirements.lock | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -r requirements.lock -e '.[test]'
 	touch $@
 
 install: $(VENV)/.installed
