@@ -27,8 +27,7 @@ from typing import Any
 import h5py
 import numpy as np
 
-from kinwave import __version__
-from kinwave.io import safe_write
+from kinwave.io import h5md_meta, safe_write
 
 # Length and time units, in Angstrom and ps.
 LENGTH = {"m": 1e10, "cm": 1e8, "mm": 1e7, "um": 1e4, "nm": 10.0, "Angstrom": 1.0, "A": 1.0, "angstrom": 1.0}
@@ -109,7 +108,8 @@ def export_for_mdanalysis(source: str | os.PathLike[str], target: str | os.PathL
             raise ExportError(f"{src_p}: no /particles group, not an H5MD trajectory")
         for key, val in src.attrs.items():
             dst.attrs[key] = val
-        _header(src, dst)
+        author = src["h5md/author"].attrs.get("name", "unknown") if "h5md/author" in src else "unknown"
+        h5md_meta.write_header(dst, author=author, creator="kinwave export")
         if "parameters" in src:
             src.copy(src["parameters"], dst, "parameters")
         slab = _thickness(src, thickness, src_p)
@@ -117,19 +117,6 @@ def export_for_mdanalysis(source: str | os.PathLike[str], target: str | os.PathL
             _export_group(src["particles"][name], dst.create_group(f"particles/{'trajectory' if i == 0 else name}"),
                           slab, src_p)
     return dst_p
-
-
-def _header(src: h5py.File, dst: h5py.File) -> None:
-    h5 = dst.create_group("h5md")
-    h5.attrs["version"] = np.array([1, 1], dtype=np.int32)
-    author = src["h5md/author"].attrs.get("name", "unknown") if "h5md/author" in src else "unknown"
-    h5.create_group("author").attrs["name"] = author
-    creator = h5.create_group("creator")
-    creator.attrs["name"] = "kinwave export"
-    creator.attrs["version"] = __version__
-    units = h5.create_group("modules/units")
-    units.attrs["version"] = np.array([1, 0], dtype=np.int32)
-    units.attrs["system"] = "SI"
 
 
 def _export_group(grp: h5py.Group, out: h5py.Group, slab: float, source: Path) -> None:

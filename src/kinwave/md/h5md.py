@@ -1,9 +1,8 @@
 """MD trajectories in the H5MD layout (https://www.nongnu.org/h5md/), written as a run goes.
 
-    /h5md                        version [1, 1]; author (name: the configured user, see
-                                 :func:`author_name`), creator (name "kinwave", version)
-    /h5md/modules/units          version [1, 0], system "SI": every ``unit`` attribute is an H5MD
-                                 unit string (CGS values written in SI notation: "cm", "cm s-1", "s")
+    /h5md                        version, author (the configured user, :func:`author_name`),
+                                 creator, units module (:mod:`kinwave.io.h5md_meta`): every
+                                 ``unit`` attribute is an H5MD unit string ("cm", "cm s-1", "s")
     /particles/tube/box          dimension 2, boundary ["none", "periodic"]; edges [W, L] (cm)
     /particles/tube/position     value (T, N, 2) float32 cm; step (T,) int64; time (T,) float64 s
     /particles/tube/velocity     value (T, N, 2) float32 cm s-1; step; time
@@ -31,7 +30,6 @@ from typing import Any
 import h5py
 import numpy as np
 
-from kinwave import __version__
 from kinwave.md.state import State, Trajectory
 
 GROUP = "particles/tube"
@@ -67,6 +65,7 @@ class Writer:
                author: str | None = None) -> Writer:
         """A new file (an existing one is replaced), marked incomplete. ``author`` defaults to
         :func:`author_name` of the provenance's config."""
+        from kinwave.io import h5md_meta
         from kinwave.io import provenance as prov
 
         Path(path).parent.mkdir(parents=True, exist_ok=True)
@@ -74,16 +73,8 @@ class Writer:
         fh.attrs["complete"] = False
         if provenance is not None:
             prov.to_hdf5_attrs(fh, provenance)
-        h5 = fh.create_group("h5md")
-        h5.attrs["version"] = np.array([1, 1], dtype=np.int32)
         name = author if author is not None else author_name((provenance or {}).get("config", {}))
-        h5.create_group("author").attrs["name"] = name
-        creator = h5.create_group("creator")
-        creator.attrs["name"] = "kinwave"
-        creator.attrs["version"] = __version__
-        units = h5.create_group("modules/units")
-        units.attrs["version"] = np.array([1, 0], dtype=np.int32)
-        units.attrs["system"] = "SI"
+        h5md_meta.write_header(fh, author=name)
         grp = fh.create_group(GROUP)
         bx = grp.create_group("box")
         bx.attrs["dimension"] = 2
