@@ -174,12 +174,15 @@ def test_cli_search_prints_the_asked_columns(root, capsys):
 
 def test_export_by_extension(root, capsys):
     _sweep(root)
+    other = safe_write.write_json(root / "data" / "s" / "o.json", {"slope": "not measured"})
+    catalog.register(other, stage="other", config={"n0": 1}, seed=0, root=root)   # slope: text, not a number
     for name in ("t.csv", "t.parquet", "t.json"):
         assert cli_main(["catalog", "--root", str(root), "export", str(root / name), "seed=0"]) == 0
     frames = [pd.read_csv(root / "t.csv"), pd.read_parquet(root / "t.parquet"),
               pd.DataFrame(json.loads((root / "t.json").read_text()))]
     for frame in frames:
-        assert sorted(frame["n0"]) == [500, 500, 2000, 2000] and set(frame["seed"]) == {0}
+        assert sorted(frame["n0"]) == [1, 500, 500, 2000, 2000] and set(frame["seed"]) == {0}
+        assert sorted(map(str, frame["slope"])) == ["0.5", "0.5", "2.0", "2.0", "not measured"]
     assert cli_main(["catalog", "--root", str(root), "export", str(root / "t.xlsx")]) == 2
     assert "suffix must be one of .csv, .parquet, .json" in capsys.readouterr().err
 

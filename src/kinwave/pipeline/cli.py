@@ -54,9 +54,20 @@ def _write_table(frame: Any, path: str) -> None:
         if suffix == ".csv":
             frame.to_csv(tmp, index=False)
         elif suffix == ".parquet":
-            frame.to_parquet(tmp, index=False)
+            _one_type_per_column(frame).to_parquet(tmp, index=False)
         else:
             tmp.write_text(frame.to_json(orient="records", indent=2) + "\n")
+
+
+def _one_type_per_column(frame: Any) -> Any:
+    """Parquet stores one type per column: a column whose values mix types (a result that is a
+    number in one stage and text in another) is written as text, missing values kept missing."""
+    out = frame.copy()
+    for col in out.columns:
+        kinds = {type(v) for v in out[col] if v is not None and v == v}  # v == v: not NaN
+        if len(kinds) > 1:
+            out[col] = [None if v is None or v != v else str(v) for v in out[col]]
+    return out
 
 
 def _catalog(args: argparse.Namespace) -> int:
