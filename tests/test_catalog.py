@@ -192,11 +192,13 @@ def test_show_joins_the_untracked_run_record(root, capsys):
 
     out = safe_write.write_json(root / "data" / "s" / "r.json", {"v": 1})
     entries = catalog.register_run([out], stage="s", config={}, root=root)
-    stage_wrapper.write_run_record("s", root, entries, started="2026-01-01T00:00:00+00:00", wall_s=1.25)
+    stage_wrapper.write_run_record("s", root, entries, started="2026-01-01T00:00:00+00:00", wall_s=1.25,
+                                   measured={"march": {"seconds": 0.5}})
     assert cli_main(["catalog", "--root", str(root), "show", entries[0]["id"]]) == 0
     shown = json.loads(capsys.readouterr().out)
     assert shown["status"] == "ok" and shown["run"]["wall_s"] == 1.25 and "commit" in shown["run"]["git"]
-    assert catalog.search(root=root)["run.wall_s"].tolist() == [1.25]
+    frame = catalog.search(root=root)
+    assert frame["run.wall_s"].tolist() == [1.25] and frame["run.march.seconds"].tolist() == [0.5]
 
 
 def test_changed_and_missing_files_are_not_served(root):

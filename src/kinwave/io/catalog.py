@@ -518,7 +518,8 @@ def search(*terms: str, root: str | os.PathLike[str] | None = None, columns: Ite
     multi-row CSV output), with columns ``stage``, ``folder``, ``seed``, ``status``, ``ids``, the
     config (dotted keys: ``n0``, ``count.seeds``), the result values of its JSON/CSV outputs
     (``slope``, ``m0``; a name the config already uses gets the file's stem: ``interfaces.seed``)
-    and, where its run record is present, ``run.finished``, ``run.wall_s``, ``run.host``, ``run.commit``.
+    and, where its run record is present, ``run.finished``, ``run.wall_s``, ``run.host``, ``run.commit``
+    and the stage's run-dependent values (``run.<key>``, e.g. timings).
 
     ``terms`` are conditions ``KEY OP VALUE`` with OP ``= == != < <= > >= in``
     (``search("n0>1000", "seed in 0,1", stage="interfaces")``); keyword arguments are equalities.
@@ -544,6 +545,7 @@ def search(*terms: str, root: str | os.PathLike[str] | None = None, columns: Ite
         if facts:
             base.update({"run.finished": facts.get("finished"), "run.wall_s": facts.get("wall_s"),
                          "run.host": facts.get("host"), "run.commit": (facts.get("git") or {}).get("commit")})
+            base.update({f"run.{k}": v for k, v in _flatten(facts.get("measured") or {}).items()})
         rows += [{**base, **r} for r in table_rows] if table_rows else [base]
     frame = pd.DataFrame(rows)
     for key, op, want in conditions:

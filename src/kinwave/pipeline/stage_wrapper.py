@@ -87,14 +87,16 @@ def run_record_path(stage: str, root: Path | None = None) -> Path:
 
 
 def write_run_record(stage: str, root: Path, entries: list[dict[str, Any]], *, started: str | None = None,
-                     wall_s: float | None = None) -> Path:
+                     wall_s: float | None = None, measured: dict[str, Any] | None = None) -> Path:
     """Write what varies from run to run (time, host, commit, wall time, command line) beside the
     outputs it made, never into them: ``.kinwave/runs/<stage>.json`` holds the stage's last run and
     ``.kinwave/runs/<stage>/<hash of its output paths>.json`` the last run of each output set (one
-    per job of a sweep), which the catalogue joins to its entries by path and SHA-256."""
+    per job of a sweep), which the catalogue joins to its entries by path and SHA-256. ``measured``
+    holds the stage's own run-dependent values (timings, :meth:`Outputs.measured`)."""
     outputs = [{"path": e["path"], "sha256": e["sha256"], "id": e["id"]} for e in entries]
     record = {"stage": stage, "started": started, **provenance.run_facts(root),
-              "wall_s": None if wall_s is None else round(wall_s, 3), "argv": sys.argv[1:], "outputs": outputs}
+              "wall_s": None if wall_s is None else round(wall_s, 3), "argv": sys.argv[1:],
+              "measured": safe_write.nan_to_none(measured or {}), "outputs": outputs}
     text = json.dumps(record, indent=2) + "\n"
     key = hashlib.sha256("\0".join(sorted(o["path"] for o in outputs)).encode()).hexdigest()[:16]
     latest = run_record_path(stage, root)
@@ -145,6 +147,7 @@ class Outputs:
         self.root = root
         self._staged: list[tuple[Path, Path]] = []   # (temporary, final)
         self._locks: dict[Path, Any] = {}
+        self.run_values: dict[str, Any] = {}
 
     def _lock(self, folder: Path) -> None:
         folder = folder.resolve()
@@ -163,6 +166,11 @@ class Outputs:
         tmp = final_p.with_name(f".{final_p.name}.tmp-{os.getpid()}{final_p.suffix}")
         self._staged.append((tmp, final_p))
         return tmp
+
+    def measured(self, key: str, value: Any) -> None:
+        """Keep a value that varies from run to run (a timing, a speed) out of the outputs: it goes
+        to the untracked run record, and ``catalog.search`` shows it as column ``run.<key>``."""
+        self.run_values[key] = value
 
     def json(self, final: str | os.PathLike[str], obj: Any) -> Path:
         """``obj`` as indented JSON (NaN written as null)."""
@@ -220,7 +228,7 @@ def run_stage(name: str, fn: Callable[[DictConfig, Outputs], None], cfg: DictCon
     finally:
         out.release()
     wall = time.perf_counter() - clock
-    write_run_record(name, root, entries, started=start, wall_s=wall)
+    write_run_record(name, root, entries, started=start, wall_s=wall, measured=out.run_values)
     _log(f"stage {name}: done in {wall:.1f} s, {len(entries)} outputs")
     return [root / e["path"] for e in entries]
 
