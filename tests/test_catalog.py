@@ -119,6 +119,7 @@ def test_search_names_what_it_cannot_answer(root):
         catalog.search("n0>big", root=root)
     with pytest.raises(catalog.CatalogError, match="cannot read the condition"):
         catalog.search("n0", root=root)
+    assert catalog.search("n0>1", stage="never_ran", root=root, columns=["n0"]).empty   # no run: no row, no error
 
 
 def test_search_does_not_serve_values_of_a_changed_file(root):

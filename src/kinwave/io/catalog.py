@@ -551,12 +551,14 @@ def search(*terms: str, root: str | os.PathLike[str] | None = None, columns: Ite
     for key, op, want in conditions:
         if key == "stage":
             continue
+        if frame.empty:
+            break
         if key not in frame.columns:
             raise CatalogError(f"no run{' of ' + _stages(stage_terms) if stage_terms else ''} has a key "
                                f"{key!r}; keys: {', '.join(sorted(map(str, frame.columns))[:60]) or 'none'}")
         keep = [_compare(_scalar(v), op, want) for v in frame[key]]
         frame = frame[keep]
-    if columns is not None:
+    if columns is not None and not frame.empty:
         columns = list(columns)
         missing = [c for c in columns if c not in frame.columns]
         if missing:
