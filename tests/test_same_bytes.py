@@ -61,3 +61,23 @@ def test_the_reduced_chain_gives_the_same_bytes_in_two_folders(tmp_path):
     # what varies is kept, untracked, beside the project
     records = [p / ".kinwave" / "runs" / "md_run.json" for p in projects]
     assert all(r.is_file() for r in records) and records[0].read_bytes() != records[1].read_bytes()
+
+
+@pytest.mark.parametrize("suffix", [".png", ".pdf", ".svg"])
+def test_a_figure_saved_twice_has_the_same_bytes(tmp_path, suffix):
+    import time
+
+    from matplotlib.figure import Figure
+
+    from kinwave.io import safe_write
+
+    def save(name: str) -> bytes:
+        fig = Figure()
+        ax = fig.add_subplot()
+        ax.plot([0, 1], [0, 1], clip_on=True)
+        ax.set_title("t = 0.486 R L / J0")
+        return safe_write.save_figure(fig, tmp_path / f"{name}{suffix}", dpi=150).read_bytes()
+
+    first = save("a")
+    time.sleep(1.1)  # PDF dates have a resolution of one second
+    assert save("b") == first
