@@ -138,13 +138,14 @@ def run_facts(root: str | Path = ".") -> dict[str, Any]:
 def to_hdf5_attrs(h5obj: Any, rec: dict[str, Any]) -> None:
     """Store a :func:`record` as attributes of an open HDF5 file or group.
 
-    ``stage``, ``seed`` (-1 for none) and ``kinwave_version`` as they are; ``config``, ``inputs``
-    and ``environment`` as JSON strings with sorted keys. Nothing that varies from run to run.
+    ``stage``, ``seed`` (-1 for none) and ``kinwave_version`` as they are; ``config`` and ``inputs``
+    as JSON strings with sorted keys. Nothing that varies from run to run, and not the tool
+    versions either: they are in the file's catalogue entry, so that a large data file keeps its
+    bytes (and its DVC hash) on a machine whose Python differs by a patch release.
     """
     h5obj.attrs["stage"] = rec["stage"]
     h5obj.attrs["config"] = json.dumps(rec["config"], sort_keys=True)
     h5obj.attrs["seed"] = -1 if rec["seed"] is None else int(rec["seed"])
     h5obj.attrs["kinwave_version"] = rec["kinwave_version"]
-    for key in ("inputs", "environment"):
-        if key in rec:
-            h5obj.attrs[key] = json.dumps(rec[key], sort_keys=True)
+    if "inputs" in rec:
+        h5obj.attrs["inputs"] = json.dumps(rec["inputs"], sort_keys=True)
