@@ -200,6 +200,10 @@ def test_show_joins_the_untracked_run_record(root, capsys):
     assert shown["status"] == "ok" and shown["run"]["wall_s"] == 1.25 and "commit" in shown["run"]["git"]
     frame = catalog.search(root=root)
     assert frame["run.wall_s"].tolist() == [1.25] and frame["run.march.seconds"].tolist() == [0.5]
+    # a run record of an older format (outputs as bare paths) is skipped, never a damaged entry
+    (root / ".kinwave" / "runs" / "old.json").write_text(json.dumps({"stage": "s", "outputs": ["data/s/r.json"]}))
+    assert cli_main(["catalog", "--root", str(root), "verify"]) == 0
+    assert "skipped run record .kinwave/runs/old.json" in capsys.readouterr().err
 
 
 def test_changed_and_missing_files_are_not_served(root):

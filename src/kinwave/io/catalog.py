@@ -273,8 +273,10 @@ def _indexes(root: Path) -> Iterator[Path]:
             yield from sorted(base.rglob("*" + INDEX_SUFFIX))
 
 
-def _run_records(root: Path, damaged: list[tuple[str, str]]) -> dict[tuple[str, str], dict[str, Any]]:
-    """``(path, sha256) -> run record`` from the untracked records of the stage wrapper."""
+def _run_records(root: Path) -> dict[tuple[str, str], dict[str, Any]]:
+    """``(path, sha256) -> run record`` from the untracked records of the stage wrapper. A record
+    that cannot be read (e.g. one of an older format) is skipped with a warning: it only ever adds
+    the time, host and commit of a run, so it never makes an entry damaged."""
     found: dict[tuple[str, str], dict[str, Any]] = {}
     base = root / RUN_RECORDS
     if not base.is_dir():
@@ -285,7 +287,8 @@ def _run_records(root: Path, damaged: list[tuple[str, str]]) -> dict[tuple[str, 
             outputs = rec["outputs"]
             pairs = [(str(o["path"]), str(o["sha256"])) for o in outputs]
         except (OSError, ValueError, KeyError, TypeError) as exc:
-            damaged.append((_rel(path, root), f"run record not readable ({type(exc).__name__}: {exc})"))
+            warnings.warn(f"skipped run record {_rel(path, root)}: not readable ({type(exc).__name__}: {exc})",
+                          CatalogWarning, stacklevel=3)
             continue
         facts = {k: v for k, v in rec.items() if k != "outputs"}
         for pair in pairs:
@@ -299,7 +302,7 @@ def scan(root: str | os.PathLike[str] | None = None) -> Scan:
     :attr:`Scan.damaged` (and warned about), never raised."""
     root_p = _root(root)
     result = Scan()
-    records = _run_records(root_p, result.damaged)
+    records = _run_records(root_p)
     for index in _indexes(root_p):
         try:
             obj = _parse_index(index)
