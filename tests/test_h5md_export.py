@@ -52,6 +52,8 @@ def test_author_falls_back_to_the_user_running_it(tmp_path, monkeypatch):
     assert h5md.author_name({}) == "someone" and h5md.author_name({"author": " A. Person "}) == "A. Person"
 
 
+# without a topology MDAnalysis cannot guess atom types or masses, and says so
+@pytest.mark.filterwarnings("ignore:there is no reference attributes:UserWarning")
 def test_mdanalysis_opens_the_export_with_the_same_values(trajectory, tmp_path, capsys):
     path, pos, vel = trajectory
     target = tmp_path / "trajectory.h5md"
