@@ -36,7 +36,7 @@ def trajectory(tmp_path):
 
 
 def test_the_file_declares_its_author_units_and_opens_in_pyh5md(trajectory):
-    path, pos, vel = trajectory
+    path, pos, _ = trajectory
     with pyh5md.File(str(path), "r") as fh:
         assert fh["h5md/author"].attrs["name"] == "Ada Lovelace"        # the configured user
         units = fh["h5md/modules/units"].attrs

@@ -31,7 +31,7 @@ CHAIN = [
 def _run(stage: str, args: list[str], cwd: Path) -> None:
     env = dict(os.environ, MPLBACKEND="Agg")
     proc = subprocess.run([sys.executable, str(ROOT / "stages" / f"{stage}.py"), *args], cwd=cwd, env=env,
-                          capture_output=True, text=True, timeout=600)
+                          capture_output=True, text=True, timeout=600, check=False)
     assert proc.returncode == 0, f"{stage} {args}:\n{proc.stderr[-3000:]}"
 
 

@@ -41,9 +41,26 @@ from typing import Any
 from kinwave.io import provenance, safe_write
 from kinwave.io.provenance import sha256_of
 
-__all__ = ["CatalogError", "CatalogWarning", "Status", "Scan", "INDEX_SUFFIX", "find_root", "register",
-           "register_run", "scan", "list_entries", "entry_for", "find", "status", "open", "search",
-           "parse_term", "sha256_of", "schema_of"]
+__all__ = [
+    "INDEX_SUFFIX",
+    "CatalogError",
+    "CatalogWarning",
+    "Scan",
+    "Status",
+    "entry_for",
+    "find",
+    "find_root",
+    "list_entries",
+    "open",
+    "parse_term",
+    "register",
+    "register_run",
+    "scan",
+    "schema_of",
+    "search",
+    "sha256_of",
+    "status",
+]
 
 INDEX_SUFFIX = ".catalog.json"
 FORMAT = 1
@@ -126,7 +143,7 @@ def schema_of(path: str | os.PathLike[str]) -> dict[str, Any]:
         frame = pd.read_csv(p) if suffix == ".csv" else pd.read_parquet(p)
         return {
             "format": suffix[1:],
-            "rows": int(len(frame)),
+            "rows": len(frame),
             "columns": {str(c): str(t) for c, t in frame.dtypes.items()},
         }
     if suffix == ".json":

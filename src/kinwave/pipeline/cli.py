@@ -63,11 +63,14 @@ def _write_table(frame: Any, path: str) -> None:
 def _one_type_per_column(frame: Any) -> Any:
     """Parquet stores one type per column: a column whose values mix types (a result that is a
     number in one stage and text in another) is written as text, missing values kept missing."""
+    import pandas as pd
+
     out = frame.copy()
     for col in out.columns:
-        kinds = {type(v) for v in out[col] if v is not None and v == v}  # v == v: not NaN
+        missing = pd.isna(out[col]).tolist()
+        kinds = {type(v) for v, gone in zip(out[col], missing) if not gone}
         if len(kinds) > 1:
-            out[col] = [None if v is None or v != v else str(v) for v in out[col]]
+            out[col] = [None if gone else str(v) for v, gone in zip(out[col], missing)]
     return out
 
 
