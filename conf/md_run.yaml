@@ -2,29 +2,30 @@
 # after them. Defaults are the paper's scene of Figs 1-2 (CGS units throughout).
 defaults:
   - base/hydra
-  - _self_
+  - paper@paper              # the paper's numbers (conf/paper.yaml), read below by relative interpolation
+  - _self_                   # (relative, so they resolve also where this file is a node, e.g. `scene`)
 
 seed: 0                    # seeds the initial lattice vacancies, jitter and velocities
-rho0: 25.0                 # initial uniform density, particles per cm^2 (paper: rho_0 = 25 for Figs 1-2)
+rho0: ${.paper.md.rho0.value}   # initial uniform density, particles per cm^2 (the paper's Figs 1-2)
 duration: 30.0             # simulated time, s (see accuracy: below)
-sample_interval: 5.0e-3    # s between stored frames (paper: "measured at every 5 ms")
-dt: 5.0e-5                 # time step, s (paper: "time step 5.0 x 10^-5")
-integrator: verlet         # verlet | gear5 (the paper used a fifth-order predictor-corrector, gear5)
+sample_interval: ${.paper.fields.sample_interval.value}   # s between stored frames (the paper's 5 ms)
+dt: ${.paper.md.dt.value}   # time step, s (the paper's)
+integrator: verlet         # verlet | gear5 (the paper's fifth-order predictor-corrector, paper.md.integrator)
 
 tube:
-  width: 1.0               # W, cm (paper, Fig. 1)
-  length: 15.0             # L, cm, periodic (paper, Fig. 1)
-  gravity: 981.0           # g, cm s^-2, along -y
+  width: ${..paper.md.width.value}       # W, cm
+  length: ${..paper.md.length.value}     # L, cm, periodic
+  gravity: ${..paper.md.g.value}         # g, cm s^-2, along -y
 grains:
-  radius: 0.1              # a, cm (paper: "particles of radii 0.1")
+  radius: ${..paper.md.radius.value}     # a, cm
   # m, g: not in the paper; a disc of unit areal density, pi a^2 x 1 g cm^-2 = 0.0314159 g. With
   # k_n and gamma_n below it gives restitution 0.64 / 0.76 disc-disc and 0.55 / 0.69 disc-wall
   # at 10 / 100 cm/s, contacts of 1.0-1.6 ms (disc-disc) and 1.3-2.2 ms (disc-wall), i.e. 20-44
   # steps of dt (`python -m kinwave.md.collision`, docs/md.md).
   mass: 0.031415926535897934
-  k_n: 1.0e6               # Eq. (1a), dyn cm^-3/2 (paper)
-  gamma_n: 5.0e2           # Eq. (1a), s^-1 (paper)
-  gamma_s: 5.0e2           # Eq. (1b), s^-1 (paper)
+  k_n: ${..paper.md.k_n.value}           # Eq. (1a), dyn cm^-3/2
+  gamma_n: ${..paper.md.gamma_n.value}   # Eq. (1a), s^-1
+  gamma_s: ${..paper.md.gamma_s.value}   # Eq. (1b), s^-1
 
 init:
   velocity_scale: 5.0      # cm/s, std of each initial velocity component (zero net momentum);
