@@ -1,9 +1,11 @@
-# Speed against error of the MD integrators on the paper's scene (issue 6; kinwave.studies.md_speed_vs_error).
+# Speed against error of the MD integrators on the paper's scene (kinwave.studies.md_speed_vs_error.study).
 # The scene (tube, grains, rho0 = 25, seed, init, engine guard, production duration, dt, integrator)
 # is conf/md_run.yaml itself, composed as `scene`, so the verdict on it is about the real config.
 defaults:
   - base/hydra
   - md_run@scene
+  - paper@paper
+  - sweep@sweep
   - _self_
 
 seed: 0                     # the scene's seed is scene.seed; this one only labels the catalogue entry
@@ -67,8 +69,8 @@ observables:                # (c)
                             # 38 runs and its value sat +1.6 sigma off the line. 3 more runs cost ~70 CPU s:
                             # 41 runs, ~240 CPU s in all against 86 s for one run per setting
   settle: 1.0               # s dropped at the start of each run (relaxation to the new dt's steady level)
-  n_regions: 15             # paper: 15 regions (conf/analysis/fields.yaml)
-  sample_interval: 5.0e-3   # s (paper: every 5 ms; rounded to whole steps of each dt)
+  n_regions: ${paper.fields.n_regions.value}              # the paper's regions
+  sample_interval: ${paper.fields.sample_interval.value}  # s, the paper's 5 ms, rounded to whole steps of each dt
   n_blocks: 10              # batch means of ~2.9 s blocks >> the ~0.4 s coherence time of the pattern
   min_samples: 1000         # densities of the flux curve compared: >= 1000 (time, region) samples per
                             # 30 s run (on average over a setting's runs) in every setting, and present in
@@ -88,13 +90,15 @@ cost:
   duration: 0.25            # s simulated per timed run
   repeats: 5                # median of 5 runs, settings interleaved (A B C .. A B C ..): the machine is shared
   basis: cpu_s_per_simulated_s   # what "cheapest" means: CPU s of this process per simulated s (one core;
-                            # the wall time, also recorded, counts the time other jobs held the core)
+                            # the wall time, also recorded, counts the time other jobs held the core).
+                            # Measured costs vary from run to run: they go to timings_file, not to the
+                            # tracked JSON
 
 recommendation:
   fraction: 0.5             # accepted: |bias| + 2 sigma_bias < 0.5 x the statistical error of the
                             # scene's production run, for the mean velocity and every compared j(rho)
   stability_margin: 1.5     # other scenes: recommended dt <= their largest stable dt / 1.5
-  sweep_rho0: [10.0, 15.0, 18.7, 22.5]   # the other scenes (dvc.yaml md_sweep matrix; conf/md_sweep.yaml)
+  sweep_rho0: ${sweep.rho0}   # the scenes of the sweep (conf/sweep.yaml); the paper scene's own rho0 is skipped
 
 accuracy:
   note: >-
@@ -105,7 +109,8 @@ accuracy:
     1.4 sigma_stat), so each observable is fitted over all settings as O_0 + C dt^p (p = bias_order
     = 1, see there), each setting weighted by its own pooled error, and a setting passes when its
     fitted |bias| + 2 sigma is below `fraction` sigma_stat.
-  wall_time: about 4.5 min on the shared 2-core machine (observables ~85 % of it)
 
 out_dir: data/runs/md_speed_vs_error/${kw_run_name:${hydra:job.override_dirname}}
+# untracked (neither git nor DVC): the measured costs behind the recommendation and the Pareto figure
+timings_file: .kinwave/timings/md_speed_vs_error/${kw_run_name:${hydra:job.override_dirname}}/timings.json
 figures_dir: ${out_dir}

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from kinwave import md
+from kinwave.analysis import dt_bias
 from kinwave.analysis import flux as kflux
 from kinwave.md import State, forces
 from kinwave.studies import md_speed_vs_error as acc
@@ -97,7 +98,7 @@ def test_fit_dt_bias_recovers_limit_and_slopes_of_exact_data() -> None:
     names = ["verlet"] * 4 + ["gear5"] * 3
     dts = [1e-5, 2e-5, 4e-5, 8e-5, 2e-5, 4e-5, 6e-5]
     values = [-13.0 + (-2000.0 if n == "verlet" else 500.0) * d for n, d in zip(names, dts)]
-    fit = acc.fit_dt_bias(names, dts, values, [0.1] * 7, {"verlet": 1.0, "gear5": 1.0})
+    fit = dt_bias.fit_dt_bias(names, dts, values, [0.1] * 7, {"verlet": 1.0, "gear5": 1.0})
     assert fit.limit == pytest.approx(-13.0, abs=1e-9)
     assert fit.slope["verlet"] == pytest.approx(-2000.0, rel=1e-6)
     b, e = fit.bias("gear5", 4e-5)
@@ -114,25 +115,25 @@ def test_fit_dt_bias_error_has_unit_pulls() -> None:
     pulls = []
     for _ in range(400):
         vals = [-13.0 - 2000.0 * d + rng.normal(0, 0.2) for d in dts]
-        fit = acc.fit_dt_bias(names, dts, vals, [0.2] * 7, {"verlet": 1.0, "gear5": 1.0})
+        fit = dt_bias.fit_dt_bias(names, dts, vals, [0.2] * 7, {"verlet": 1.0, "gear5": 1.0})
         pulls.append((fit.limit + 13.0) / np.sqrt(fit.cov[0, 0] / max(1.0, fit.chi2_dof)))
     assert 0.8 < np.std(pulls) < 1.2
 
 
 def test_fit_dt_bias_refuses_too_few_settings() -> None:
     with pytest.raises(ValueError, match="needs >= 4 settings"):
-        acc.fit_dt_bias(["verlet", "gear5", "verlet"], [1e-5, 1e-5, 2e-5], [1, 2, 3], [1, 1, 1],
+        dt_bias.fit_dt_bias(["verlet", "gear5", "verlet"], [1e-5, 1e-5, 2e-5], [1, 2, 3], [1, 1, 1],
                         {"verlet": 1.0, "gear5": 1.0})
 
 
 def test_recommend_takes_the_cheapest_accepted_setting() -> None:
     rows = [{"key": "a", "cost": 1.0, "worst": 0.1}, {"key": "b", "cost": 0.2, "worst": 0.4},
             {"key": "c", "cost": 0.1, "worst": 0.6}]
-    assert acc.recommend(rows, fraction=0.5)["key"] == "b"
-    assert acc.recommend(rows, fraction=0.05) is None
+    assert dt_bias.recommend(rows, fraction=0.5)["key"] == "b"
+    assert dt_bias.recommend(rows, fraction=0.05) is None
     # a setting the accept check (the stage's stability margin) refuses gives way to the next cheapest
-    assert acc.recommend(rows, fraction=0.5, accept=lambda r: r["key"] != "b")["key"] == "a"
-    assert acc.recommend(rows, fraction=0.5, accept=lambda r: False) is None
+    assert dt_bias.recommend(rows, fraction=0.5, accept=lambda r: r["key"] != "b")["key"] == "a"
+    assert dt_bias.recommend(rows, fraction=0.5, accept=lambda r: False) is None
 
 
 def test_stability_limit_reports_the_first_blow_up() -> None:
@@ -152,13 +153,13 @@ def test_replicas_grow_in_proportion_to_dt_and_are_at_least_one() -> None:
 
 
 def test_combine_is_the_weighted_mean_with_its_propagated_error() -> None:
-    v, e = acc.combine([1.0, 2.0, 6.0], [0.3, 0.4, 1.2])
+    v, e = dt_bias.combine([1.0, 2.0, 6.0], [0.3, 0.4, 1.2])
     assert v == pytest.approx(3.0) and e == pytest.approx(np.sqrt(0.09 + 0.16 + 1.44) / 3)
     # weights = sample numbers: the pooled ratio estimator (total sum / total number) of two runs
-    v, e = acc.combine([1.0, 3.0], [1.0, 1.0], [1.0, 3.0])
+    v, e = dt_bias.combine([1.0, 3.0], [1.0, 1.0], [1.0, 3.0])
     assert v == pytest.approx((1 * 1 + 3 * 3) / 4) and e == pytest.approx(np.sqrt(1 + 9) / 4)
     with pytest.raises(ValueError, match="positive sum"):
-        acc.combine([1.0], [1.0], [0.0])
+        dt_bias.combine([1.0], [1.0], [0.0])
 
 
 def test_combine_error_has_unit_pulls_and_scatter_chi2_has_unit_mean() -> None:
@@ -168,9 +169,9 @@ def test_combine_error_has_unit_pulls_and_scatter_chi2_has_unit_mean() -> None:
     pulls, chi = [], []
     for _ in range(2000):
         x = 5.0 + rng.normal(0, e)
-        m, err = acc.combine(list(x), list(e))
+        m, err = dt_bias.combine(list(x), list(e))
         pulls.append((m - 5.0) / err)
-        c, dof = acc.scatter_chi2(list(x), list(e), m)
+        c, dof = dt_bias.scatter_chi2(list(x), list(e), m)
         chi.append(c / dof)
     assert 0.93 < np.std(pulls) < 1.07  # sd of the sample sd: 1/sqrt(4000) = 0.016
     assert dof == 3
@@ -181,13 +182,13 @@ def test_combine_error_has_unit_pulls_and_scatter_chi2_has_unit_mean() -> None:
 
 
 def test_scatter_chi2_closed_form() -> None:
-    assert acc.scatter_chi2([1.0, 3.0], [1.0, 2.0], 2.0) == (pytest.approx(1.0 + 0.25), 1)
+    assert dt_bias.scatter_chi2([1.0, 3.0], [1.0, 2.0], 2.0) == (pytest.approx(1.0 + 0.25), 1)
 
 
 def test_fit_dt_bias_slope_error_of_a_straight_line() -> None:
     # one integrator, exact data (chi2 = 0, covariance unscaled): Var C = sigma^2 / sum (dt - mean)^2
     dts = np.array([1e-5, 2e-5, 4e-5, 8e-5])
-    fit = acc.fit_dt_bias(["verlet"] * 4, list(dts), list(-13.0 - 2000.0 * dts), [0.2] * 4, {"verlet": 1.0})
+    fit = dt_bias.fit_dt_bias(["verlet"] * 4, list(dts), list(-13.0 - 2000.0 * dts), [0.2] * 4, {"verlet": 1.0})
     assert fit.slope_err["verlet"] == pytest.approx(0.2 / np.sqrt(np.sum((dts - dts.mean()) ** 2)), rel=1e-9)
     assert fit.limit_err == pytest.approx(0.2 * np.sqrt(np.sum(dts**2) / (4 * np.sum((dts - dts.mean()) ** 2))),
                                           rel=1e-9)
@@ -248,10 +249,10 @@ def test_verdict_and_unresolved_cheaper_settings() -> None:
             {"key": "a", "cost": 0.5, "worst": 0.7, "worst_point_over_stat": 0.3},   # error bar fails it
             {"key": "b", "cost": 0.2, "worst": 1.1, "worst_point_over_stat": 0.6},   # point estimate fails it
             {"key": "c", "cost": 0.1, "worst": 0.9, "worst_point_over_stat": 0.45}]
-    assert [acc.verdict(r, fraction=0.5) for r in rows] == ["accepted", "unresolved", "biased", "unresolved"]
-    assert acc.unresolved_cheaper(rows, rows[0], fraction=0.5) == ["c", "a"]
-    assert acc.unresolved_cheaper(rows, rows[1], fraction=0.5) == ["c"]
-    assert acc.unresolved_cheaper(rows, None, fraction=0.5) == ["c", "a"]
+    assert [dt_bias.verdict(r, fraction=0.5) for r in rows] == ["accepted", "unresolved", "biased", "unresolved"]
+    assert dt_bias.unresolved_cheaper(rows, rows[0], fraction=0.5) == ["c", "a"]
+    assert dt_bias.unresolved_cheaper(rows, rows[1], fraction=0.5) == ["c"]
+    assert dt_bias.unresolved_cheaper(rows, None, fraction=0.5) == ["c", "a"]
 
 
 def test_line_check_finds_a_dt_squared_term_and_leaves_a_line_alone() -> None:
@@ -260,7 +261,7 @@ def test_line_check_finds_a_dt_squared_term_and_leaves_a_line_alone() -> None:
     order = {"verlet": 1.0, "gear5": 1.0}
     # exact O_0 + C dt + D dt^2 for verlet, a line for gear5: D and C recovered, chi2 = 0
     curved = [-13.0 - 3000.0 * d + (2.0e7 * d * d if n == "verlet" else 0.0) for n, d in zip(names, dts)]
-    c = acc.line_check(names, dts, curved, [0.1] * 8, order, "verlet")
+    c = dt_bias.line_check(names, dts, curved, [0.1] * 8, order, "verlet")
     assert c["D"] == pytest.approx(2.0e7, rel=1e-6) and c["slope"] == pytest.approx(-3000.0, rel=1e-6)
     assert c["z"] > 0 and c["chi2_dof"] == pytest.approx(0.0, abs=1e-12)
     # D's error: that of the extended linear model, sqrt of the inverse normal matrix
@@ -269,4 +270,4 @@ def test_line_check_finds_a_dt_squared_term_and_leaves_a_line_alone() -> None:
     assert c["D_err"] == pytest.approx(0.1 * np.sqrt(np.linalg.inv(x.T @ x)[3, 3]), rel=1e-9)
     # a straight line: no curvature
     line = [-13.0 - 3000.0 * d for d in dts]
-    assert acc.line_check(names, dts, line, [0.1] * 8, order, "verlet")["D"] == pytest.approx(0.0, abs=1e-3)
+    assert dt_bias.line_check(names, dts, line, [0.1] * 8, order, "verlet")["D"] == pytest.approx(0.0, abs=1e-3)

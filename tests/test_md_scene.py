@@ -3,21 +3,18 @@
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 import pytest
-from omegaconf import OmegaConf
+from stage_config import stage_config
 
 from kinwave import md
 from kinwave.analysis.fields import from_md_run as region_fields
 from kinwave.md.scene import Scene
 
-ROOT = Path(__file__).resolve().parents[1]
-
 
 def test_scene_from_config_reads_the_md_run_config() -> None:
-    conf = OmegaConf.load(ROOT / "conf" / "md_run.yaml")
+    conf = stage_config("md_run")
     sc = Scene.from_config(conf)
     assert sc.tube == md.Tube(**conf.tube) and sc.grains == md.Grains(**conf.grains)
     assert (sc.dt, sc.duration, sc.frame_interval) == (conf.dt, conf.duration, conf.sample_interval)
@@ -25,10 +22,22 @@ def test_scene_from_config_reads_the_md_run_config() -> None:
     assert (sc.skin, sc.max_overlap) == (conf.engine.skin, conf.engine.max_overlap)
 
 
+def test_scene_parameters_are_the_papers_symbols_of_the_scene() -> None:
+    conf = stage_config("md_run")
+    sc = Scene.from_config(conf)
+    p = sc.parameters(18.7, 3, "gear5")
+    assert (p["rho0"], p["seed"], p["integrator"]) == (18.7, 3, "gear5")
+    assert (p["W"], p["L"], p["a"], p["m"], p["g"]) == (conf.tube.width, conf.tube.length, conf.grains.radius,
+                                                         conf.grains.mass, conf.tube.gravity)
+    assert (p["k_n"], p["gamma_n"], p["gamma_s"], p["dt"]) == (1.0e6, 5.0e2, 5.0e2, 5.0e-5)  # the paper's
+    # N = rho0 W L, as the initial state draws it
+    assert p["n_particles"] == sc.initial_state(18.7, 3).n_particles == round(18.7 * 15.0)
+
+
 @pytest.fixture(scope="module")
 def small() -> Scene:
     """A 3 cm tube at the paper's W, grains and dt, 0.05 s (1000 steps), frames every 5 ms."""
-    sc = Scene.from_config(OmegaConf.load(ROOT / "conf" / "md_run.yaml"))
+    sc = Scene.from_config(stage_config("md_run"))
     return dataclasses.replace(sc, tube=dataclasses.replace(sc.tube, length=3.0), duration=0.05)
 
 

@@ -22,14 +22,17 @@ REDUCED = ["dts.verlet=[5e-5,1e-4,6e-4]", "dts.gear5=[5e-5,1e-4]", "observables.
 
 def test_reduced_stage_outputs_and_a_recommendation_derived_from_them(tmp_path: Path) -> None:
     env = dict(os.environ, MPLBACKEND="Agg")
+    timings_file = tmp_path / "timings" / "timings.json"
     cmd = [sys.executable, str(ROOT / "stages" / "md_speed_vs_error.py"), *REDUCED,
-           f"out_dir={tmp_path}", f"figures_dir={tmp_path}"]
+           f"out_dir={tmp_path}", f"figures_dir={tmp_path}", f"timings_file={timings_file}"]
     res = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True)
     assert res.returncode == 0, res.stderr[-3000:]
     for name in ("md_speed_vs_error.json", "md_speed_vs_error.png"):
         assert (tmp_path / name).stat().st_size > 0
         assert (tmp_path / f"{name}.catalog.json").exists()
     r = json.loads((tmp_path / "md_speed_vs_error.json").read_text())
+    timings = json.loads(timings_file.read_text())
+    assert "cost" not in r  # measured costs vary from run to run: only in the untracked timings file
 
     v = r["stability"]["verlet"]
     assert v["largest_stable_dt"] < v["first_unstable_dt"] == 6e-4  # 6e-4 is past the limit (4e-4)
@@ -46,17 +49,18 @@ def test_reduced_stage_outputs_and_a_recommendation_derived_from_them(tmp_path: 
     fit = r["observables"]["bias"]["fits"]["mean_velocity"]
     assert set(fit["slope_err"]) == {"verlet", "gear5"} and fit["replica_dof"] >= 1
     basis = r["cost_basis"]
-    accepted = {k: r["cost"][k][basis] for k, row in rows.items() if row["worst"] < r["recommendation"]["fraction"]}
+    cost = {k: c[basis] for k, c in timings["cost"].items()}
+    accepted = {k: cost[k] for k, row in rows.items() if row["worst"] < r["recommendation"]["fraction"]}
     rec = r["recommendation"]["paper_scene"]
     # every accepted setting here (verlet <= 1e-4, gear5 5e-5) also survives 1.5 x its dt, the
     # stability margin, so the recommendation is the cheapest accepted one
     if accepted:
-        assert rec is not None and r["cost"][rec["key"]][basis] == min(accepted.values())
+        assert rec is not None and cost[rec["key"]] == min(accepted.values()) == timings["recommended_cost"]
     else:
         assert rec is None
     # resolution-limited exactly when a cheaper setting than the choice fails only by its error bar
     unresolved = [k for k, row in rows.items() if row["verdict"] == "unresolved"
-                  and (rec is None or r["cost"][k][basis] < rec["cost"])]
+                  and (rec is None or cost[k] < cost[rec["key"]])]
     assert sorted(r["recommendation"]["unresolved_cheaper"]) == sorted(unresolved)
     assert r["recommendation"]["resolution_limited"] == bool(unresolved)
     cur = r["current_config"]

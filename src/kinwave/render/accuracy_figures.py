@@ -3,15 +3,8 @@ error measure (kinwave.studies.md_speed_vs_error)."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.ticker import NullFormatter  # noqa: E402
-
-from kinwave.io import safe_write  # noqa: E402
+from matplotlib.figure import Figure
+from matplotlib.ticker import NullFormatter
 
 # (panel, [(result section, field, line style, label suffix)], title)
 _MEASURES = (("trajectory", [("rms_deviation_over_radius", "-", "")], "(a) trajectory deviation / a at the horizon"),
@@ -22,12 +15,12 @@ _MEASURES = (("trajectory", [("rms_deviation_over_radius", "-", "")], "(a) traje
 _STYLE = {"verlet": ("tab:blue", "o"), "gear5": ("tab:red", "s")}
 
 
-def pareto(result: dict, path: str | Path) -> Path:
-    """Three panels (the measures) of error against the cost (``cost_basis``); each point
-    labelled by its dt; the recommended setting circled, the scene's current setting starred."""
-    basis = result["cost_basis"]
-    cost = {k: c[basis] for k, c in result["cost"].items()}
-    fig, axes = plt.subplots(1, 3, figsize=(13, 4.2))
+def pareto(result: dict, *, cost: dict[str, float], cost_label: str) -> Figure:
+    """Three panels (the measures) of error against ``cost`` (per setting key, labelled
+    ``cost_label``); each point labelled by its dt; the recommended setting circled, the scene's
+    current setting starred."""
+    fig = Figure(figsize=(13, 4.6), layout="constrained")
+    axes = fig.subplots(1, 3)
     rec = result["recommendation"]["paper_scene"]
     cur = result["current_config"]["key"]
     for ax, (measure, lines, title) in zip(axes, _MEASURES):
@@ -54,12 +47,11 @@ def pareto(result: dict, path: str | Path) -> Path:
             ax.axhline(result["recommendation"]["fraction"], color="grey", ls="--", lw=1,
                        label="accepted below")
         ax.xaxis.set_minor_formatter(NullFormatter())
-        ax.set_xlabel(f"cost: {basis.replace('_', ' ')} (median; shared machine)")
+        ax.set_xlabel(cost_label)
         ax.set_title(title, fontsize=9)
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7)
     fig.suptitle(f"MD speed against error, paper scene (rho0 = {result['scene']['rho0']:g}, "
                  f"W = {result['scene']['W']:g}, L = {result['scene']['L']:g}, N = {result['scene']['N']}); "
                  "labels: dt (s); in (c) dt x the number of independent runs", fontsize=10)
-    fig.tight_layout()
-    return safe_write.save_figure(fig, path)
+    return fig

@@ -1,4 +1,4 @@
-"""Speed against error of the MD integrators on the paper's scene (issue 6).
+"""Speed against error of the MD integrators on the paper's scene.
 
 The paper (text after Eqs. (1a)-(1b)) integrates Eqs. (1a)-(1b) by a fifth-order predictor-corrector
 at dt = 5e-5 s; the engine offers that (``gear5``) and velocity Verlet (``verlet``). Each setting
@@ -15,31 +15,37 @@ at dt = 5e-5 s; the engine offers that (``gear5``) and velocity Verlet (``verlet
     :func:`energy_balance` gives its residual relative to the dissipated energy;
 (c) **observables**: the steady mean velocity and the flux-density curve j(rho) (Fig. 2, via
     :mod:`kinwave.analysis.flux`) of steady runs, with their batch-means errors; a setting has
-    :func:`replicas` independent runs (warm states of different seeds), pooled by :func:`combine`.
-    Their dependence on dt is fitted as O(dt) = O_0 + C_integrator dt^p (:func:`fit_dt_bias`), so
+    :func:`replicas` independent runs (warm states of different seeds), pooled by
+    :func:`kinwave.analysis.dt_bias.combine`. Their dependence on dt is fitted as
+    O(dt) = O_0 + C_integrator dt^p (:func:`kinwave.analysis.dt_bias.fit_dt_bias`), so
     the bias of a setting is measured against the dt -> 0 limit (the reference's own bias
     included), and compared with the statistical error the scene's production run has
-    (:func:`bias_table`, :func:`recommend`).
+    (:func:`bias_table`, :func:`kinwave.analysis.dt_bias.recommend`).
 
-Everything here is a function of arrays and states; the stage ``stages/md_speed_vs_error.py`` runs it.
+:func:`study` runs the whole measurement on one :class:`kinwave.md.scene.Scene`; the stage
+``stages/md_speed_vs_error.py`` only reads its config and writes what it returns.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numba
 import numpy as np
 
 from kinwave import numba_cache  # noqa: F401  (sets NUMBA_CACHE_DIR before numba loads)
+from kinwave.analysis import dt_bias
 from kinwave.analysis import fields as kfields
 from kinwave.analysis import flux as kflux
 from kinwave.md.engine import BlowUpError, run, steps_per
 from kinwave.md.forces import contact, wall_forces
+from kinwave.md.init import n_particles
 from kinwave.md.params import Grains, Tube
+from kinwave.md.scene import Scene
 from kinwave.md.state import State
 
 
@@ -243,107 +249,6 @@ def replicas(dt: float, replica_dt: float) -> int:
     return max(1, int(round(dt / replica_dt)))
 
 
-def combine(values: list[float], errors: list[float],
-            weights: list[float] | None = None) -> tuple[float, float]:
-    """Weighted mean sum(w v) / sum(w) of independent estimates (equal weights by default) and its
-    standard error sqrt(sum(w^2 e^2)) / sum(w). Weights proportional to the sample numbers pool
-    ratio estimators (j at one density) as one estimator over all the runs would."""
-    v, e = np.asarray(values, dtype=np.float64), np.asarray(errors, dtype=np.float64)
-    w = np.ones(len(v)) if weights is None else np.asarray(weights, dtype=np.float64)
-    if len(v) < 1 or len(e) != len(v) or len(w) != len(v):
-        raise ValueError(f"combine needs >= 1 value and as many errors and weights, got {len(v)}, {len(e)}, {len(w)}")
-    if not (np.all(w >= 0) and w.sum() > 0):
-        raise ValueError("combine needs weights >= 0 with a positive sum")
-    return float(np.sum(w * v) / w.sum()), float(np.sqrt(np.sum(w * w * e * e)) / w.sum())
-
-
-def scatter_chi2(values: list[float], errors: list[float], mean: float) -> tuple[float, int]:
-    """sum ((v - mean) / e)^2 of independent estimates about their pooled mean, and its degrees of
-    freedom n - 1: the check that the replicas of a setting scatter as their batch-means errors say
-    (chi2/dof ~ 1)."""
-    v, e = np.asarray(values, dtype=np.float64), np.asarray(errors, dtype=np.float64)
-    return float(np.sum(((v - mean) / e) ** 2)), len(v) - 1
-
-
-@dataclass(frozen=True)
-class BiasFit:
-    """O(dt) = limit + slope[integrator] dt^order[integrator], weighted least squares."""
-
-    limit: float
-    slope: dict[str, float]
-    order: dict[str, float]
-    cov: np.ndarray
-    names: list[str]
-    chi2_dof: float
-
-    def bias(self, integrator: str, dt: float) -> tuple[float, float]:
-        """The bias of a setting against the dt -> 0 limit and its standard error."""
-        k = 1 + self.names.index(integrator)
-        x = dt ** self.order[integrator]
-        return self.slope[integrator] * x, float(math.sqrt(self.cov[k, k]) * x)
-
-    @property
-    def limit_err(self) -> float:
-        return float(math.sqrt(self.cov[0, 0]))
-
-    @property
-    def slope_err(self) -> dict[str, float]:
-        """The standard error of each integrator's slope C."""
-        return {n: float(math.sqrt(self.cov[1 + i, 1 + i])) for i, n in enumerate(self.names)}
-
-
-def _design(integrators: list[str], dts: list[float], values: list[float], errors: list[float],
-            order: dict[str, float], extra: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
-    names = sorted(set(integrators))
-    y, e = np.asarray(values, dtype=np.float64), np.asarray(errors, dtype=np.float64)
-    if len(y) < len(names) + 2 + extra:
-        raise ValueError(f"fit_dt_bias needs >= {len(names) + 2 + extra} settings, got {len(y)}")
-    if not np.all(e > 0):
-        raise ValueError("fit_dt_bias needs errors > 0")
-    design = np.zeros((len(y), 1 + len(names) + extra))
-    design[:, 0] = 1.0
-    for r, (name, dt) in enumerate(zip(integrators, dts)):
-        design[r, 1 + names.index(name)] = dt ** order[name]
-    return design, y, e, names
-
-
-def _wls(design: np.ndarray, y: np.ndarray, e: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
-    """Weighted least squares: coefficients, covariance (scaled by chi2/dof when > 1), chi2/dof."""
-    w = design / e[:, None]
-    coef, *_ = np.linalg.lstsq(w, y / e, rcond=None)
-    cov = np.linalg.inv(w.T @ w)
-    chi2_dof = float(np.sum((w @ coef - y / e) ** 2)) / (len(y) - design.shape[1])
-    return coef, cov * max(1.0, chi2_dof), chi2_dof
-
-
-def fit_dt_bias(integrators: list[str], dts: list[float], values: list[float], errors: list[float],
-                order: dict[str, float]) -> BiasFit:
-    """Joint fit of one observable over all settings: a common dt -> 0 limit (both integrators
-    solve the same equations) and a slope per integrator for the given orders. The covariance is
-    scaled by chi2/dof when that exceeds 1."""
-    design, y, e, names = _design(integrators, dts, values, errors, order, 0)
-    coef, cov, chi2_dof = _wls(design, y, e)
-    return BiasFit(float(coef[0]), {n: float(coef[1 + i]) for i, n in enumerate(names)},
-                   dict(order), cov, names, chi2_dof)
-
-
-def line_check(integrators: list[str], dts: list[float], values: list[float], errors: list[float],
-               order: dict[str, float], integrator: str) -> dict[str, float]:
-    """The fit of :func:`fit_dt_bias` with one more term D dt^(2 p) for ``integrator``: D, its
-    error, z = D / error (|z| >~ 2: the data question the straight line over the fitted range), the
-    chi2/dof, and that integrator's slope C under this model (what the straight line's C becomes
-    if the curvature is real). A diagnostic: the recommendation uses the straight line."""
-    design, y, e, names = _design(integrators, dts, values, errors, order, 1)
-    for r, (name, dt) in enumerate(zip(integrators, dts)):
-        if name == integrator:
-            design[r, -1] = dt ** (2 * order[name])
-    coef, cov, chi2_dof = _wls(design, y, e)
-    k = 1 + names.index(integrator)
-    return {"integrator": integrator, "D": float(coef[-1]), "D_err": float(math.sqrt(cov[-1, -1])),
-            "z": float(coef[-1] / math.sqrt(cov[-1, -1])), "chi2_dof": chi2_dof,
-            "slope": float(coef[k]), "slope_err": float(math.sqrt(cov[k, k]))}
-
-
 def common_densities(runs: list[list[kflux.FluxCurve]], min_samples: int) -> np.ndarray:
     """Densities compared across settings: present with a finite error in every run of every
     setting (``runs``: one list of replica curves per setting), and with at least ``min_samples``
@@ -410,34 +315,6 @@ def stability_limit(state: State, tube: Tube, grains: Grains, *, integrator: str
             "first_unstable_dt": unstable[0]["dt"] if unstable else None,
             "blow_up_message": unstable[0]["message"] if unstable else None}
 
-
-# --------------------------------------------------------------------------- recommendation
-def recommend(rows: list[dict[str, object]], *, fraction: float,
-              accept: Callable[[dict[str, object]], bool] | None = None) -> dict[str, object] | None:
-    """The cheapest row (``cost``: s per simulated s) whose ``worst`` bias bound over the
-    observables, in units of their statistical error, is below ``fraction`` and which ``accept``
-    (e.g. a stability check; tried cheapest first) admits; None if none is."""
-    ok = sorted((r for r in rows if float(r["worst"]) < fraction),  # type: ignore[arg-type]
-                key=lambda r: float(r["cost"]))  # type: ignore[arg-type]
-    return next((r for r in ok if accept is None or accept(r)), None)
-
-
-def verdict(row: dict[str, object], *, fraction: float) -> str:
-    """"accepted" (bound ``worst`` below ``fraction``), "biased" (the point estimate alone,
-    ``worst_point_over_stat``, is not below it: more data would not help) or "unresolved" (only
-    the error bar fails it: more data could)."""
-    if float(row["worst"]) < fraction:  # type: ignore[arg-type]
-        return "accepted"
-    return "biased" if float(row["worst_point_over_stat"]) >= fraction else "unresolved"  # type: ignore[arg-type]
-
-
-def unresolved_cheaper(rows: list[dict[str, object]], chosen: dict[str, object] | None, *,
-                       fraction: float) -> list[str]:
-    """Keys of the rows cheaper than ``chosen`` (all rows if None) that are "unresolved"
-    (:func:`verdict`), cheapest first: the recommendation is resolution-limited when there are any."""
-    cheaper = [r for r in rows if chosen is None or float(r["cost"]) < float(chosen["cost"])]  # type: ignore[arg-type]
-    return [str(r["key"]) for r in sorted(cheaper, key=lambda r: float(r["cost"]))  # type: ignore[arg-type]
-            if verdict(r, fraction=fraction) == "unresolved"]
 
 # --------------------------------------------------------------------------- the measurements
 Setting = tuple[str, float]  # (integrator, dt)
@@ -574,8 +451,8 @@ def _pooled_getters(rhos: np.ndarray) -> dict[str, Callable[[list[Observables]],
 def bias_table(settings: list[Setting], obs: dict[str, list[Observables]], *, reference: Setting,
                min_samples: int, order: dict[str, float], run_length: float,
                production_length: float) -> dict[str, object]:
-    """Pool each setting's replicas (:func:`combine`), fit every observable over the settings
-    (:func:`fit_dt_bias`, each setting weighted by its own pooled error) and express each setting's
+    """Pool each setting's replicas (:func:`kinwave.analysis.dt_bias.combine`), fit every observable over the settings
+    (:func:`kinwave.analysis.dt_bias.fit_dt_bias`, each setting weighted by its own pooled error) and express each setting's
     bias, and its bound |bias| + 2 sigma, in units of sigma_stat, the statistical error of the
     scene's production run: the reference's pooled error times sqrt(its effective duration /
     ``production_length``), the effective duration being (replicas) x ``run_length`` (s of steady
@@ -589,15 +466,15 @@ def bias_table(settings: list[Setting], obs: dict[str, list[Observables]], *, re
     fits = {}
     for name, get in _pooled_getters(rhos).items():
         raw = {key(s): get(obs[key(s)]) for s in settings}
-        pooled = {k: combine(v, e, w) for k, (v, e, w) in raw.items()}
+        pooled = {k: dt_bias.combine(v, e, w) for k, (v, e, w) in raw.items()}
         points = ([s[0] for s in settings], [s[1] for s in settings],
                   [pooled[key(s)][0] for s in settings], [pooled[key(s)][1] for s in settings])
-        fit = fit_dt_bias(*points, order)
+        fit = dt_bias.fit_dt_bias(*points, order)
         stat = pooled[key(reference)][1] * scale[key(reference)]
-        lines = {i: line_check(*points, order, i)
+        lines = {i: dt_bias.line_check(*points, order, i)
                  for i in fit.names
                  if sum(s[0] == i for s in settings) >= 3 and len(settings) >= len(fit.names) + 3}
-        chi2, dof = map(sum, zip(*(scatter_chi2(v, e, pooled[k][0]) for k, (v, e, _) in raw.items())))
+        chi2, dof = map(sum, zip(*(dt_bias.scatter_chi2(v, e, pooled[k][0]) for k, (v, e, _) in raw.items())))
         per_run = [x * math.sqrt(run_length / production_length) for _, e, _ in raw.values() for x in e]
         fits[name] = {"limit": fit.limit, "limit_err": fit.limit_err, "slope": fit.slope,
                       "slope_err": fit.slope_err, "order": fit.order, "chi2_dof": fit.chi2_dof,
@@ -625,3 +502,150 @@ def bias_table(settings: list[Setting], obs: dict[str, list[Observables]], *, re
     return {"fits": fits, "settings": rows, "compared_densities": rhos.tolist(),
             "line_check_worst": {i: {"observable": n, "z": c["z"], "chi2_dof": c["chi2_dof"]}
                                  for i, (n, c) in sorted(worst_line.items())}}
+
+
+# --------------------------------------------------------------------------- the whole study
+def _safe_choice(rows: list[dict], state: State, scene: Scene, conf: Mapping[str, Any]) -> dict | None:
+    """The cheapest accepted row whose integrator still survives at stability_margin x its dt."""
+    rec_conf = conf["recommendation"]
+
+    def survives_margin(r: dict) -> bool:
+        return survives(state, scene.tube, scene.grains, integrator=r["integrator"],
+                        dt=r["dt"] * rec_conf["stability_margin"], duration=conf["stability"]["duration"],
+                        max_overlap=scene.max_overlap)[0]
+
+    r = dt_bias.recommend(rows, fraction=rec_conf["fraction"], accept=survives_margin)
+    return None if r is None else {"key": r["key"], "integrator": r["integrator"], "dt": r["dt"],
+                                   "worst_bias_over_stat": r["worst"], "worst_observable": r["worst_observable"]}
+
+
+def study(scene: Scene, *, rho0: float, seed: int, integrator: str,
+          conf: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Speed against error of the integrators on ``scene`` at ``rho0`` (seed ``seed``; the scene's
+    production run uses ``integrator`` at ``scene.dt`` for ``scene.duration`` s), with the options of
+    conf/md_speed_vs_error.yaml in ``conf`` (integrators, dts, warmup, stability, trajectory,
+    energy, observables, cost, recommendation).
+
+    Returns the result (everything the inputs determine: stability limits, the three error measures,
+    the dt-bias fits and verdicts, the recommended setting per scene) and the measured costs (CPU and
+    wall seconds per simulated second, which vary from run to run; the recommendation ranks by them)."""
+    tube, grains = scene.tube, scene.grains
+    engine = {"skin": scene.skin, "max_overlap": scene.max_overlap}
+    integrators, dts = list(conf["integrators"]), conf["dts"]
+    warm = float(conf["warmup"]["duration"])
+    state = scene.warmed(rho0, seed, integrator=integrator, duration=warm)
+
+    stab_s = conf["stability"]["duration"]
+    stability = {i: stability_limit(state, tube, grains, integrator=i, dts=list(dts[i]), duration=stab_s,
+                                    max_overlap=scene.max_overlap) for i in integrators}
+    settings = [(i, float(dt)) for i in integrators for dt in dts[i]
+                if stability[i]["largest_stable_dt"] is not None and dt <= stability[i]["largest_stable_dt"]]
+
+    t = conf["trajectory"]
+    reference = (t["reference_integrator"], t["reference_dt"])
+    divergence = measure_divergence(state, tube, grains, integrator=t["reference_integrator"],
+                                    dt=t["divergence_dt"], duration=t["divergence_duration"],
+                                    perturbation=t["perturbation"], ceiling=t["ceiling"], **engine)
+    horizon_s = horizon(divergence["rate_per_s"], t["amplification"])
+    traj = trajectory_deviations(state, tube, grains, settings, horizon_s=horizon_s, reference=reference, **engine)
+    for r in traj.values():
+        r["rms_deviation_over_radius"] = r["rms_deviation_cm"] / grains.radius
+    energy = energy_errors(state, tube, grains, settings, duration=conf["energy"]["duration"], reference=reference,
+                           **engine)
+    measured = {k: r for k, r in energy.items() if k != "reference"}
+    order = {i: log_slope([r["dt"] for r in traj.values() if r["integrator"] == i],
+                          [r["rms_deviation_cm"] for r in traj.values() if r["integrator"] == i]) for i in integrators}
+    energy_order = {i: log_slope([r["dt"] for r in measured.values() if r["integrator"] == i],
+                                 [r["relative_error"] for r in measured.values() if r["integrator"] == i])
+                    for i in integrators}
+
+    o = conf["observables"]
+    obs_ref = (o["reference_integrator"], float(o["reference_dt"]))
+    obs_settings = [obs_ref] + [s for s in settings if s != obs_ref
+                                and energy[key(s)]["relative_error"] < o["asymptotic_energy_error"]]
+    # run r of every setting starts from the warm state of seed `seed` + r (r = 0: `state`)
+    counts = {key(s): replicas(s[1], o["replica_dt"]) for s in obs_settings}
+    counts[key(obs_ref)] = max(counts[key(obs_ref)], o["reference_runs"])
+    seeds = [int(seed) + r for r in range(max(counts.values()))]
+    states = [state] + [scene.warmed(rho0, q, integrator=integrator, duration=warm) for q in seeds[1:]]
+    runs = observable_runs(states, tube, grains, obs_settings, counts=counts, duration=o["duration"],
+                           settle=o["settle"], sample_interval=o["sample_interval"], n_regions=o["n_regions"],
+                           n_blocks=o["n_blocks"], **engine)
+    blown = {k: v for k, v in runs.items() if isinstance(v, str)}
+    if key(obs_ref) in blown:
+        raise RuntimeError(f"the observables' reference run blew up: {blown[key(obs_ref)]}")
+    fitted = [s for s in obs_settings if key(s) not in blown]
+    bias = bias_table(fitted, {k: v for k, v in runs.items() if k not in blown}, reference=obs_ref,
+                      min_samples=o["min_samples"], order={i: o["bias_order"] for i in integrators},
+                      run_length=o["duration"] - o["settle"], production_length=scene.duration - o["settle"])
+    rec_conf, basis = conf["recommendation"], conf["cost"]["basis"]
+    for r in bias["settings"].values():
+        r["seeds"] = seeds[: r["replicas"]]
+        r["run_duration_s"] = o["duration"]
+        r["verdict"] = dt_bias.verdict(r, fraction=rec_conf["fraction"])
+
+    def timed(s: Setting) -> Callable[[], float]:
+        n = _steps(conf["cost"]["duration"], s[1])
+        return lambda: (run(state, tube, grains, dt=s[1], n_steps=n, integrator=s[0], sample_every=n,
+                            keep=False, **engine), n * s[1])[1]
+
+    cost = interleaved_costs({key(s): timed(s) for s in [obs_ref] + settings}, conf["cost"]["repeats"])
+    rows = [{"key": k, **r, "cost": cost[k][basis]} for k, r in bias["settings"].items()]
+
+    recommendation: dict[str, Any] = {
+        "fraction": rec_conf["fraction"], "stability_margin": rec_conf["stability_margin"],
+        "rule": (f"cheapest setting (median {basis}) whose fitted |bias| + 2 sigma is below "
+                 f"{rec_conf['fraction']} x the statistical error of the scene's {scene.duration:g} s production "
+                 f"run for the mean velocity and every compared j(rho), and whose integrator survives "
+                 f"{rec_conf['stability_margin']} x its dt for {stab_s:g} s from the scene's steady state"),
+        "paper_scene": _safe_choice(rows, state, scene, conf), "sweep_scenes": {}}
+    for other in rec_conf["sweep_rho0"]:
+        if float(other) != float(rho0):  # the scene itself is `paper_scene`
+            s_rho = scene.warmed(float(other), seed, integrator=integrator, duration=warm)
+            recommendation["sweep_scenes"][f"rho0={float(other):g}"] = _safe_choice(rows, s_rho, scene, conf)
+    rec = recommendation["paper_scene"]
+    chosen = None if rec is None else next(r for r in rows if r["key"] == rec["key"])
+    # Resolution-limited: a cheaper setting than the choice fails only by its error bar (its point
+    # estimate of |bias| is below the fraction), so more data could still change the choice. (The
+    # reference has the smallest bias bound by construction; it is a genuine choice only when every
+    # cheaper setting is biased by its point estimate alone.)
+    unresolved = dt_bias.unresolved_cheaper(rows, chosen, fraction=rec_conf["fraction"])
+    recommendation["resolution_limited"] = bool(unresolved)
+    recommendation["unresolved_cheaper"] = unresolved
+    recommendation["is_reference"] = rec is not None and rec["key"] == key(obs_ref)
+    # Diagnostic, not part of the rule: the largest |z| of a dt^2 term added to each integrator's line
+    recommendation["line_check"] = bias["line_check_worst"]
+    cur = key((integrator, float(scene.dt)))
+    row_cur = bias["settings"].get(cur)
+    current = {"key": cur, "integrator": integrator, "dt": float(scene.dt),
+               "matches_recommendation": rec is not None and rec["key"] == cur,
+               "accepted": row_cur is not None and row_cur["verdict"] == "accepted",
+               **({f: row_cur[f] for f in ("verdict", "worst", "worst_observable", "worst_point_over_stat",
+                                           "worst_point_observable")} if row_cur is not None else {})}
+
+    result = {
+        "scene": {"rho0": rho0, "W": tube.width, "L": tube.length, "N": n_particles(tube, rho0), "seed": seed,
+                  "warmup_s": warm},
+        "stability": stability,
+        "divergence": divergence, "horizon_s": horizon_s, "amplification": t["amplification"],
+        "trajectory": traj, "trajectory_order": order,
+        "energy": energy, "energy_order": energy_order,
+        "observables": {"runs": {k: (v if isinstance(v, str) else {"seeds": seeds[: len(v)],
+                                                                   "replicas": [x.as_dict() for x in v]})
+                                 for k, v in runs.items()},
+                        "replica_dt": o["replica_dt"], "seeds": seeds,
+                        "stat_scale": bias["settings"][key(obs_ref)]["stat_scale"],
+                        "blown_up": blown, "bias": bias,
+                        "outside_asymptotic_range": sorted(k for k, r in measured.items()
+                                                           if r["relative_error"] >= o["asymptotic_energy_error"])},
+        "cost_basis": basis,
+        "recommendation": recommendation,
+        "current_config": current,
+    }
+    timings = {"note": "medians of interleaved repeats on a machine that may be shared with other jobs",
+               "cost_basis": basis, "cost": cost,
+               "recommended_cost": None if rec is None else cost[rec["key"]][basis],
+               "current_cost": cost.get(cur, {}).get(basis),
+               "current_cost_over_recommended": (cost[cur][basis] / cost[rec["key"]][basis]
+                                                 if rec is not None and cur in cost else None)}
+    return result, timings
