@@ -5,22 +5,23 @@
 # units of R and times in the paper's unit R L / J0.
 defaults:
   - base/hydra
+  - paper@paper   # the paper's numbers (conf/paper.yaml): the model below is the paper's
   - _self_
 
 seed: 0
-length: 1.0     # L
-j0: 1.0         # J0, a quarter of the maximum flux
-r: 1.0          # R, the density at which no flow occurs
-rho_min: 0.3    # densities drawn from [0.3, 0.8] (rho0 = 0.55 R, W = 0.25 R), paper text and Fig 4 caption
-rho_max: 0.8
-n0: 10000       # Fig 4: "averaged over 10 simulations with N0 = 10,000 interfaces"
+length: ${paper.interfaces.length.value}     # L
+j0: ${paper.interfaces.j0.value}             # J0, a quarter of the maximum flux
+r: ${paper.interfaces.r.value}               # R, the density at which no flow occurs
+rho_min: ${paper.interfaces.rho_min.value}   # densities drawn from [rho_min, rho_max] (rho0 = 0.55 R, W = 0.25 R)
+rho_max: ${paper.interfaces.rho_max.value}
+n0: ${paper.interfaces.fig4_n0.value}        # Fig 4's N0
 
 fig3:
-  n0: 400       # Fig 3: "400 interfaces initially placed randomly in the interval [0, 1]"
-  t: 0.486      # Fig 3(b): "after a time t = .486"
+  n0: ${paper.interfaces.fig3_n0.value}      # Fig 3's N0
+  t: ${paper.interfaces.fig3_t.value}        # Fig 3(b)'s time
 
 contrast:
-  runs_paper: 10     # Fig 4 panel (a): as many runs as the paper averaged
+  runs_paper: ${paper.interfaces.fig4_runs.value}   # Fig 4 panel (a): as many runs as the paper averaged
   t_max_linear: 0.02 # panel (a) time axis [R L / J0]: ~4 crossover times at N0 = 10^4
   n_linear: 101
   runs_many: 200     # panel (b): s.e. of the mean of M(t) - M(0) is 1.8% of it at t = 1e-5, <1% from 5e-5 on (measured)
@@ -39,15 +40,15 @@ late:
   t: 0.5             # "late": M(t) nearly constant (Fig 4); here N(t) ~ 80 of 10^4 remain
   times: [0.1, 0.5, 2.0]  # reported too: M keeps creeping towards 2W as N(t) falls
 
-count:
-  n0: 400            # the paper's Fig 3 run had 33 interfaces left at t = .486
-  t: 0.486
-  seeds: 1000        # N(t) has sd ~3.6: the mean's s.e. ~0.1 with 1000 seeds (issue: >= 500)
+count:              # N(t) of Fig 3's run (the paper's one run: paper.interfaces.fig3_remaining)
+  n0: ${fig3.n0}
+  t: ${fig3.t}
+  seeds: 1000        # N(t) has sd ~3.6: the mean's s.e. ~0.1 with 1000 seeds
 
 march:
   n0: 10000
   steps: [30, 100, 300, 1000, 3000, 10000, 30000]  # dt = t_max_log / steps
-  repeats: 3         # wall times are medians of 3 runs (the machine is shared)
+  repeats: 3         # wall times are medians of 3 runs (the machine is shared); they go to timings_file
 
 accuracy:
   # The event-driven solver is exact up to round-off (mass conserved to ~1e-13, tests), so the
@@ -57,4 +58,6 @@ accuracy:
   note: statistical errors only; see docs/interfaces.md
 
 out_dir: data/runs/interfaces/${kw_run_name:${hydra:job.override_dirname}}
+# untracked (neither git nor DVC): the measured seconds of marching and of the exact solver
+timings_file: .kinwave/timings/interfaces/${kw_run_name:${hydra:job.override_dirname}}/timings.json
 figures_dir: ${out_dir}

@@ -130,3 +130,7 @@ interfaces:               # the interface model, Figs. 3-4
     value: 2.0            # M(t) / W at long times, "approximately"
     quote: "At long times $M(t) \\approx 2W$."
     where: "interface-model section, paragraph after Fig. 4's analytic curve"
+  linear_rise:
+    value: null           # no number: the shape of M(t) - M(0) (Fig. 4)
+    quote: "At early times, there is a linear increase in $M(t)$ with a crossover to a nearly constant value at late times."
+    where: "interface-model section, paragraph on Fig. 4"
