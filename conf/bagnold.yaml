@@ -2,15 +2,17 @@
 # against the MD flux-density curve, linear stability and a finite-volume check. CGS units throughout.
 defaults:
   - base/hydra
+  - paper@paper           # the paper's numbers (conf/paper.yaml)
+  - sweep@sweep           # the MD sweep's rho0 (conf/sweep.yaml)
   - _self_
 seed: 0  # no random draws in this stage; kept for the catalogue's provenance record
 
-physics:
-  g: 981.0                # cm/s^2, gravitational acceleration (the paper's CGS units)
-  W: 1.0                  # cm, tube width of Figs. 1-2 (paper text: "L = 15 and W = 1")
-  particle_radius: 0.1    # cm, "particles of radii 0.1" (paper text); D = 2a and rho_B = 1/(pi a^2) follow
-  shear_layer_in_diameters: 1.0  # D = this * 2a: "We assume the thickness of the shear layer to be of order of D"
-  tube_length: 15.0       # cm, L of the MD tube (paper text), the longest wavelength the MD can hold
+physics:                  # the paper's MD scene (conf/paper.yaml), CGS
+  g: ${paper.md.g.value}                # cm/s^2, gravitational acceleration
+  W: ${paper.md.width.value}            # cm, tube width of Figs. 1-2
+  particle_radius: ${paper.md.radius.value}   # cm; D = 2a and rho_B = 1/(pi a^2) follow
+  shear_layer_in_diameters: ${paper.continuum.shear_layer_in_diameters.value}   # D = this * 2a
+  tube_length: ${paper.md.length.value} # cm, L of the MD tube, the longest wavelength the MD can hold
 
 closure:
   # p_max: random close packing of equal discs, 0.82-0.86 (e.g. Berryman, Phys. Rev. A 27, 1053 (1983):
@@ -28,7 +30,7 @@ closure:
   # with du/dy ~ v / D over the shear layer; the fit replaces it.
   n_walls: 2
   lambda_power: 2.0       # Bagnold: stress ~ lambda^2
-  dim_exponent: 0.5       # lambda = 1/((p_max/p)^(1/2) - 1) for a 2D packing (issue 5)
+  dim_exponent: 0.5       # lambda = 1/((p_max/p)^(1/2) - 1) for a 2D packing
 
 inputs:
   flux_density: paper_figures/flux_density.json   # MD flux-density curve (flux stage), key "long"
@@ -42,13 +44,9 @@ fit:
   # Freeing p_max must lower chi2 by more than 3.84 (likelihood-ratio test, 1 extra parameter, 95 %)
   delta_chi2: 3.84
 
-paper:
-  # (rho0, U, U_err): paper text, paragraph after Eq. (3): (10.0, -41 +- 2), (15.0, 5 +- 9), (18.7, 12 +- 11),
-  # (22.5, 113.0 +- 4); cm/s, flow downward (v < 0).
-  wave_velocity: [[10.0, -41.0, 2.0], [15.0, 5.0, 9.0], [18.7, 12.0, 11.0], [22.5, 113.0, 4.0]]
-  U_zero_rho: 15.0        # "a decrease to zero velocity at rho0 ~ 15" (paper text before the values)
-  # densities at which the MD shows travelling density waves: rho0 = 25 (Fig. 1) and the four above
-  md_wave_densities: [10.0, 15.0, 18.7, 22.5, 25.0]
+paper_wave_velocity: ${paper.waves.wave_velocity.value}   # (rho0, U, U_err) the paper measured, cm/s
+paper_U_zero_rho: ${paper.waves.U_zero_rho.value}         # where the paper's U(rho0) changes sign
+md_wave_densities: ${sweep.rho0}   # densities at which the MD shows travelling density waves: the sweep's
 
 sensitivity:
   p_max: [0.82, 0.84, 0.86, 0.9069]
@@ -76,7 +74,6 @@ solver:
   n_out: 31
   cfl: 0.4                # <= 0.5, the MUSCL + SSP-RK2 stability bound
   source_cfl: 0.5         # dt <= 0.5 * local friction relaxation time
-  timing_repeats: 3       # cost = median wall time of this many runs (shared machine: noisy)
 
 accuracy:
   # What this stage is after and why its resolution suffices:

@@ -44,7 +44,7 @@ def run_stage(tmp: Path, flux: Path, wave: Path) -> subprocess.CompletedProcess:
     env = dict(os.environ, MPLBACKEND="Agg")
     args = [sys.executable, str(ROOT / "stages" / "bagnold.py"), f"inputs.flux_density={flux}",
             f"inputs.wave_velocity={wave}", f"out_dir={tmp}/out", f"figures_dir={tmp}/out",
-            "solver.cells=[16,32]", "solver.timing_repeats=1", "stability.n_p=30", "stability.n_k=20",
+            "solver.cells=[16,32]", "stability.n_p=30", "stability.n_k=20",
             "sensitivity.p_max=[0.84,0.9069]"]
     return subprocess.run(args, cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
 

@@ -7,6 +7,8 @@ import json
 
 import numpy as np
 import pytest
+from stage_config import stage_config
+from test_bagnold_stage import TRUE_A, TRUE_PMAX, write_inputs
 
 from kinwave.continuum.calibration import bagnold_shape, fit_prefactor
 from kinwave.continuum.closure import bagnold_closure, kinetic_wave_speed, uniform_flux
@@ -18,6 +20,7 @@ from kinwave.continuum.study import (
     eq7_check,
     load_flux_curve,
     load_wave_velocity,
+    run,
     wave_speed_comparison,
     wave_speed_table,
 )
@@ -132,3 +135,23 @@ def test_closure_stability_of_calibrated_and_md_parabola_closures():
     # rho0 = 40 is beyond both closures' p_max; the D scan covers each factor
     assert all(st["md_densities"][2]["note"].startswith("above p_max") for st in (cal, emp))
     assert [s["D"] for s in cal["shear_layer_scan"]] == [D, 2 * D]
+
+
+def test_run_on_synthetic_md_inputs_recovers_the_calibration_and_times_nothing(tmp_path):
+    """kinwave.continuum.study.run on the stage's config with synthetic inputs of the real schema."""
+    flux, wave = write_inputs(tmp_path)
+    cfg = stage_config("bagnold", [f"inputs.flux_density={flux}", f"inputs.wave_velocity={wave}",
+                                   "solver.cells=[16,32,64]", "stability.n_p=30", "stability.n_k=20",
+                                   "sensitivity.p_max=[0.84]"])
+    res = run(cfg)
+    free = res.report["fit"]["p_max_free"]
+    # synthetic truth recovered within 4 sigma of the fit's own error
+    assert abs(free["prefactor"] - TRUE_A) < 4 * free["prefactor_err"]
+    assert abs(free["p_max"] - TRUE_PMAX) < 4 * free["p_max_err"]
+    # the paper's four (rho0, U) from conf/paper.yaml stand beside Eq. (7)
+    rows = res.report["U_table"]["p_max_free"]
+    assert [(r["rho0"], r["U_paper"]) for r in rows] == [(10.0, -41.0), (15.0, 5.0), (18.7, 12.0), (22.5, 113.0)]
+    conv = res.report["solver_convergence"]["rows"]
+    # cost = cell updates (2 RK stages x steps x cells): what the inputs determine, no wall time
+    assert all(r["cell_updates"] == 2 * r["steps"] * r["cells"] and not any("wall" in k for k in r) for r in conv)
+    assert set(res.figures) == {"wave_speed", "dispersion", "stability", "solver", "flux_fit"}

@@ -1,22 +1,24 @@
 """The Bagnold study: its MD inputs, U(rho0) with errors against MD and paper, the Eq. (7) check, the zero
-of U and its sensitivity, linear stability of the calibrated and the MD-parabola closures, solver convergence."""
+of U and its sensitivity, linear stability of the calibrated and the MD-parabola closures, solver
+convergence; :func:`run` does all of it for one config (conf/bagnold.yaml)."""
 
 from __future__ import annotations
 
 import csv
 import json
-import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from kinwave.continuum.calibration import FluxFit, bagnold_shape, fit_prefactor
+from kinwave.continuum.calibration import FluxFit, bagnold_shape, calibrate, fit_prefactor, model_flux
 from kinwave.continuum.closure import (
     Closure,
     FloatArray,
     bagnold_closure,
+    bagnold_prefactor_estimate,
+    is_bagnold_2d,
     kinetic_wave_speed,
     parabola_closure,
     uniform_flux,
@@ -25,6 +27,7 @@ from kinwave.continuum.closure import (
 from kinwave.continuum.solver import integrate, kinetic_mode_initial_state, measured_omega
 from kinwave.continuum.stability import (
     TubeModel,
+    bagnold_critical_packing,
     dispersion_relation,
     dynamic_wave_speeds,
     kinetic_speed_zero,
@@ -282,12 +285,12 @@ def closure_stability(
 
 def convergence_study(
     model: TubeModel, p0: float, *, length: float, cells: Sequence[int], amplitude: float, t_end: float,
-    t_fit_from: float, n_out: int, cfl: float, source_cfl: float, repeats: int,
+    t_fit_from: float, n_out: int, cfl: float, source_cfl: float,
 ) -> dict[str, object]:
     """Run the FV solver on the kinetic mode k = 2 pi / length for each grid; compare w with Eq. (dispersion).
 
-    Error = |w_measured - w_exact| / |w_exact| (complex); cost = median wall time of ``repeats`` runs
-    and the number of cell updates (steps x cells x 2 RK stages).
+    Error = |w_measured - w_exact| / |w_exact| (complex); cost = the number of cell updates
+    (steps x cells x 2 RK stages), which the inputs determine (a wall time would vary run to run).
     """
     k = 2.0 * np.pi / length
     w_exact = complex(dispersion_relation(model, p0, k)[0])
@@ -295,22 +298,16 @@ def convergence_study(
     rows = []
     for n in cells:
         p_init, q_init = kinetic_mode_initial_state(model, p0, int(n), length, amplitude, w_exact)
-        walls = []
-        for _ in range(max(1, repeats)):
-            t0 = time.perf_counter()
-            run = integrate(model, p_init, q_init, length, times, cfl=cfl, source_cfl=source_cfl)
-            walls.append(time.perf_counter() - t0)
+        run = integrate(model, p_init, q_init, length, times, cfl=cfl, source_cfl=source_cfl)
         w = measured_omega(run, t_fit_from)
         rows.append({
             "cells": int(n), "steps": run.n_steps, "cell_updates": 2 * run.n_steps * int(n),
-            "wall_s_median": float(np.median(walls)), "omega_re": w.real, "omega_im": w.imag,
+            "omega_re": w.real, "omega_im": w.imag,
             "phase_speed": w.real / k, "growth_rate": w.imag,
             "rel_error": abs(w - w_exact) / abs(w_exact),
             "phase_speed_error": abs(w.real - w_exact.real) / k, "growth_rate_error": abs(w.imag - w_exact.imag),
             "phase_speed_error_signed": (w.real - w_exact.real) / k, "growth_rate_error_signed": w.imag - w_exact.imag,
         })
-    for r in rows:  # cost relative to the coarsest grid of the same run (the shared machine makes absolute times noisy)
-        r["wall_ratio_to_coarsest"] = r["wall_s_median"] / rows[0]["wall_s_median"]
     ns = np.array([r["cells"] for r in rows], dtype=float)
 
     def orders(key: str) -> list[float]:
@@ -340,82 +337,123 @@ def convergence_study(
                     "the complex error erratic near the sign change; the phase-speed error shows order 2 cleanly"}
 
 
-def _fmt(x: object, spec: str = ".3g") -> str:
-    return "—" if x is None or (isinstance(x, float) and not np.isfinite(x)) else format(x, spec)
+@dataclass(frozen=True)
+class BagnoldStudy:
+    """What :func:`run` computed: ``report`` (bagnold.json) and the inputs of each figure of
+    :mod:`kinwave.render.continuum_figures`, keyed by figure (``wave_speed``, ``dispersion``,
+    ``stability``, ``solver``, ``flux_fit``), each a dict of the renderer's arguments."""
+
+    report: dict[str, object]
+    figures: dict[str, dict[str, object]]
 
 
-def markdown_tables(report: dict) -> str:
-    """Human-readable tables of the stage report: fit, U(rho0), zero of U, sensitivity, stability, solver."""
-    fit = report["fit"]
-    lines = ["# Bagnold continuum vs MD (stage `bagnold`, issue 5)", "",
-             "## Calibration of f_xy = A lambda(p)^2 on the MD flux curve", "",
-             "| fit | A | p_max | chi2/dof | points |", "|---|---|---|---|---|"]
-    for name in ("p_max_fixed", "p_max_free"):
-        f = fit[name]
-        lines.append(f"| {name} | {f['prefactor']:.4g} ± {f['prefactor_err']:.2g} | {f['p_max']:.4g} ± {f['p_max_err']:.2g} "
-                     f"| {f['chi2_dof']:.3g} | {f['n_used']} (+{f['n_excluded']} excluded) |")
-    lines += ["", "Errors are the fits' own 1-sigma; where chi2/dof >> 1 the closure does not describe the MD curve and "
-              "the U errors below are inflated by sqrt(chi2/dof) (still only a lower bound on the model error).", ""]
-    lines += ["", f"p_max demanded by the data (Δχ² > {fit['delta_chi2_threshold']}): **{fit['p_max_demanded']}**; "
-              f"predictions below use `{fit['used_for_predictions']}`.", "",
-              "## U(rho0): Eq. (7) vs MD vs paper (cm/s)", "",
-              "| rho0 | U Eq.(7), p_max fixed | U Eq.(7), p_max free | U MD | U paper |", "|---|---|---|---|---|"]
-    for a, b in zip(report["U_table"]["p_max_fixed"], report["U_table"]["p_max_free"]):
-        lines.append(f"| {a['rho0']:g} | {_fmt(a['U'], '.1f')} ± {_fmt(a['U_err_scaled'], '.1f')} | {_fmt(b['U'], '.1f')} ± "
-                     f"{_fmt(b['U_err_scaled'], '.1f')} | {_fmt(a['U_md'], '.1f')} ± {_fmt(a['U_md_err'], '.1f')} | "
-                     f"{_fmt(a['U_paper'], '.1f')} ± {_fmt(a['U_paper_err'], '.1f')} |")
-    z = report["U_zero"]
-    lines += ["", "## Zero of U(rho0)", "",
-              f"continuum (p_max fixed): rho* = {_fmt(z['p_max_fixed']['rho_zero'], '.2f')}, "
-              f"dU/drho = {_fmt(z['p_max_fixed']['dU_drho'], '.2f')} cm^3/s; "
-              f"continuum (p_max free): rho* = {_fmt(z['p_max_free']['rho_zero'], '.2f')}, "
-              f"dU/drho = {_fmt(z['p_max_free']['dU_drho'], '.2f')}; MD flux extremum (parabola fit): "
-              f"{_fmt(z['md_extremum_rho'], '.2f')} ± {_fmt(z['md_extremum_rho_err'], '.2f')}, (curve itself): "
-              f"{_fmt(z['md_extremum_rho_curve'], '.2f')} ± {_fmt(z['md_extremum_rho_curve_err'], '.2f')}; "
-              f"paper: ≈ {z['paper_rho']:g}.", "",
-              "## Sensitivity of the zero of U to p_max and the form of f_xy (A refitted each time)", "",
-              "| form | p_max | rho* | dU/drho at rho* | chi2/dof of flux fit |", "|---|---|---|---|---|"]
-    for r in report["sensitivity"]:
-        lines.append(f"| {r['form']} | {r['p_max']:.4g} | {_fmt(r['rho_zero'], '.2f')} | {_fmt(r['dU_drho'], '.2f')} | "
-                     f"{_fmt(r['chi2_dof'], '.3g')} |")
-    lines += _stability_lines("Bagnold closure (calibrated)", report["stability"])
-    lines += _stability_lines("closure reproducing the MD parabola fit (Eq. (6) inverted)",
-                              report["stability_md_parabola_closure"])
-    c = report["solver_convergence"]
-    lines += ["", f"## FV solver vs dispersion relation (p0 = {c['p0']:.4g}, k = {c['k']:.4g}; exact w = "
-              f"{c['omega_exact_re']:.5g} + {c['omega_exact_im']:.5g} i)", "",
-              "| N | steps | rel. error of w | phase-speed error (cm/s) | growth-rate error (1/s) | median wall (s) | wall / wall(N min) |",
-              "|---|---|---|---|---|---|---|"]
-    for r in c["rows"]:
-        lines.append(f"| {r['cells']} | {r['steps']} | {r['rel_error']:.2e} | {r['phase_speed_error_signed']:+.2e} | "
-                     f"{r['growth_rate_error_signed']:+.2e} | {r['wall_s_median']:.3g} | {r['wall_ratio_to_coarsest']:.3g} |")
-    for key, name in (("observed_orders", "complex error"), ("observed_orders_phase_speed", "phase-speed error"),
-                      ("observed_orders_growth_rate", "growth-rate error")):
-        lines.append(f"- observed orders ({name}): " + ", ".join(f"{o:.2f}" for o in c[key]))
-    for name, fit in c["error_model_a_N-2_plus_b_N-3"].items():
-        if fit is not None:
-            lines.append(f"- {name} error (N >= 64) = a N^-2 + b N^-3 with a = {fit['a']:.3g}, b = {fit['b']:.3g}; "
-                         f"max residual / max error = {fit['max_abs_residual_over_max_abs_error']:.2g}")
-    lines += ["", c["note"], ""]
-    return "\n".join(lines)
+def _require(path: str | Path, what: str) -> Path:
+    p = Path(path)
+    if not p.is_file():
+        raise FileNotFoundError(
+            f"bagnold: input {what} not found at '{p}'. It is produced by another stage (see dvc.yaml); "
+            f"run that stage first or point inputs.* of conf/bagnold.yaml at the file."
+        )
+    return p
 
 
-def _stability_lines(title: str, st: dict) -> list[str]:
-    lines = ["", f"## Linear stability (Whitham), {title}", "",
-             "Whitham boundaries (rho): " + (", ".join(f"{b:.2f}" for b in st["whitham_boundaries_rho"]) or "none")
-             + f" (closed form: rho_c = {_fmt(st.get('critical_rho_closed_form'), '.2f')}); "
-             "uniform flow stable below, unstable above", "",
-             "| rho0 | U | lam_lo | lam_hi | continuum unstable | Im w at k=2pi/L (1/s) | MD shows waves |",
-             "|---|---|---|---|---|---|---|"]
-    for r in st["md_densities"]:
-        if "U" not in r:
-            lines.append(f"| {r['rho0']:g} | {r['note']} | | | | | yes |")
-            continue
-        lines.append(f"| {r['rho0']:g} | {r['U']:.1f} | {r['lam_lo']:.1f} | {r['lam_hi']:.1f} | {r['continuum_unstable']} | "
-                     f"{r['growth_rate_at_k_tube']:.3g} | yes |")
-    lines += ["", "Shear-layer thickness D (equivalently D / tan alpha) scan of the Whitham boundaries:", "",
-              "| D (cm) | boundaries (rho) | unstable at MD densities |", "|---|---|---|"]
-    for r in st["shear_layer_scan"]:
-        lines.append(f"| {r['D']:.3g} | {', '.join(f'{b:.2f}' for b in r['whitham_boundaries_rho']) or 'none'} | "
-                     f"{r['unstable_at_md_densities']} |")
-    return lines
+def run(conf: Mapping[str, object]) -> BagnoldStudy:
+    """The Bagnold continuum of the tube on one config (conf/bagnold.yaml: physics, closure, inputs,
+    fit, paper_wave_velocity, paper_U_zero_rho, md_wave_densities, sensitivity, stability, solver):
+    calibrate f_xy of Eq. (5) on the MD flux curve, U(rho0) of Eq. (7) against the MD and the paper,
+    the Eq. (7) check, the zero of U and its sensitivity, linear stability and the FV solver's order."""
+    inp, ph, cl, fc, st, sv = (conf[k] for k in ("inputs", "physics", "closure", "fit", "stability", "solver"))
+    flux_path = _require(inp["flux_density"], "flux_density.json (MD flux-density curve)")
+    wave_path = _require(inp["wave_velocity"], "wave_velocity.csv (MD wave velocities)")
+    g, W, a = float(ph["g"]), float(ph["W"]), float(ph["particle_radius"])
+    rho_B = 1.0 / (np.pi * a**2)  # particles per cm^2 at p = 1
+    D = float(ph["shear_layer_in_diameters"]) * 2.0 * a
+    tan_a, n_pow, e_dim = float(cl["tan_alpha"]), float(cl["lambda_power"]), float(cl["dim_exponent"])
+    form = dict(tan_alpha=tan_a, lambda_power=n_pow, dim_exponent=e_dim, rho_B=rho_B, g=g, W=W)
+    data = load_flux_curve(flux_path, str(inp["flux_key"]), str(inp["parabola_key"]), float(fc["rho_min"]),
+                           int(fc["n_min"]))
+    md = load_wave_velocity(wave_path)
+    paper = np.asarray(conf["paper_wave_velocity"], dtype=float)
+
+    cal = calibrate(data.rho, data.j, data.j_err, p_max=float(cl["p_max"]), p_max_upper=float(cl["p_max_upper"]),
+                    delta_chi2=float(fc["delta_chi2"]), lambda_power=n_pow, dim_exponent=e_dim, rho_B=rho_B, g=g, W=W)
+    fixed, free, best = cal.fixed, cal.free, cal.best
+    fits = {"p_max_fixed": fixed, "p_max_free": free}
+    closure = bagnold_closure(best.prefactor, best.p_max, tan_a, n_pow, e_dim)
+    model = TubeModel(closure, g, W, D)
+    p_lo = float(st["p_lo"])
+    zeros = {name: zero_and_slope(bagnold_closure(f.prefactor, f.p_max, tan_a, n_pow, e_dim), rho_B=rho_B, g=g, W=W,
+                                  p_lo=p_lo) for name, f in fits.items()}
+    md_rho = [float(r) for r in conf["md_wave_densities"]]
+    p_crit = bagnold_critical_packing(best.prefactor, tan_a, D, W) if is_bagnold_2d(n_pow, e_dim) else float("nan")
+    stab = closure_stability(model, data, md_rho, critical_packing=p_crit, rho_B=rho_B, tan_alpha=tan_a, p_lo=p_lo,
+                             n_p=int(st["n_p"]), n_k=int(st["n_k"]), tube_length=float(ph["tube_length"]),
+                             grain_diameter=2.0 * a, shear_layer_factors=[float(x) for x in st["shear_layer_factors"]])
+    p0_solver = float(sv["rho0"]) / rho_B
+    if not p0_solver < closure.p_max:
+        raise ValueError(f"solver.rho0={sv['rho0']} is above the calibrated rho_B p_max={rho_B * closure.p_max:.4g}")
+    conv = convergence_study(model, p0_solver, length=float(ph["tube_length"]), cells=list(sv["cells"]),
+                             amplitude=float(sv["amplitude"]), t_end=float(sv["t_end"]),
+                             t_fit_from=float(sv["t_fit_from"]), n_out=int(sv["n_out"]), cfl=float(sv["cfl"]),
+                             source_cfl=float(sv["source_cfl"]))
+    report = {
+        "constants": {"g": g, "W": W, "D": D, "particle_radius": a, "rho_B": rho_B, "tan_alpha": tan_a,
+                      "lambda_power": n_pow, "dim_exponent": e_dim,
+                      "prefactor_bagnold_estimate": bagnold_prefactor_estimate(float(cl["n_walls"]), float(cl["a_i"]),
+                                                                               tan_a)},
+        "reading_of_eq_4b": "rho is particles per area; Eq. (4b) read per unit length with inertia m rho W and "
+                            "gravity m rho W g; Bagnold stresses m rho_B f v^2 per unit wall length (docs/bagnold.md)",
+        "inputs": {"flux_density": str(flux_path), "wave_velocity": str(wave_path), "n_points": int(data.rho.size),
+                   "md_extremum_rho": data.extremum_rho},
+        "fit": cal.summary(),
+        "U_table": wave_speed_comparison(fits, md, paper, **form),
+        "eq7_vs_numerical_djdrho": eq7_check(paper[:, 0], closure, g=g, W=W, rho_B=rho_B),
+        "U_zero": {**zeros, "paper_rho": float(conf["paper_U_zero_rho"]), "md_extremum_rho": data.extremum_rho,
+                   "md_extremum_rho_err": data.extremum_rho_err, "md_extremum_rho_curve": data.extremum_rho_curve,
+                   "md_extremum_rho_curve_err": data.extremum_rho_curve_err},
+        "sensitivity": sensitivity_table(data.rho, data.j, data.j_err, p_max_values=list(conf["sensitivity"]["p_max"]),
+                                         forms=list(conf["sensitivity"]["forms"]), tan_alpha=tan_a, rho_B=rho_B, g=g,
+                                         W=W, p_lo=p_lo),
+        "stability": stab.calibrated,
+        "stability_md_parabola_closure": stab.md_parabola,
+        "solver_convergence": conv,
+    }
+    return BagnoldStudy(report, _figures(data, md, paper, fits, model, stab, conv, md_rho, st, rho_B, form))
+
+
+def _figures(data: MDFluxCurve, md: Mapping[str, FloatArray], paper: FloatArray, fits: Mapping[str, FluxFit],
+             model: TubeModel, stab: ClosureStability, conv: dict, md_rho: list[float], st: Mapping[str, object],
+             rho_B: float, form: dict) -> dict[str, dict[str, object]]:
+    """The curves each figure of the study draws (the arguments of kinwave.render.continuum_figures)."""
+    closure, g, W = model.closure, model.g, model.W
+    rho_curve = np.linspace(0.02, 0.995, 300)
+    shape = bagnold_shape(form["lambda_power"], form["dim_exponent"])
+    fixed, free = fits["p_max_fixed"], fits["p_max_free"]
+    curves = []
+    for fit, label in ((fixed, f"Eq. (7), fit A, p_max={fixed.p_max:.3g}"),
+                       (free, f"Eq. (7), fit A and p_max={free.p_max:.3g}")):
+        rr = rho_curve * fit.p_max * rho_B
+        rows = wave_speed_table(rr, fit, **form)
+        curves.append({"label": label, "rho": rr, "U": np.array([r["U"] for r in rows]),
+                       "U_err": np.array([r["U_err_scaled"] for r in rows])})
+    branches = [{"rho0": r, "U": float(kinetic_wave_speed(r / rho_B, closure, g, W)), "kin": kin, "rel": rel}
+                for r in st["k_dispersion_rho0"] if r / rho_B < closure.p_max
+                for kin, rel in [dispersion_relation(model, r / rho_B, stab.k_grid)]]
+    flux_fits = [{"label": f"A={f.prefactor:.4g}, p_max={f.p_max:.4g}{' (fixed)' if not f.p_max_free else ''}, "
+                           f"chi2/dof={f.chi2_dof:.3g}", "rho": f.rho, "residuals": f.residuals,
+                  "rho_curve": rho_curve * f.p_max * rho_B,
+                  "j_curve": model_flux(rho_curve * f.p_max * rho_B, f.prefactor, f.p_max, shape, rho_B, g, W)}
+                 for f in (fixed, free)]
+    return {
+        "wave_speed": {"curves": curves, "paper": paper,
+                       "md": {"rho0": md["rho0"], "U": md["U"], "U_err": md["U_err"], "djdrho": md["djdrho_curve"],
+                              "djdrho_err": md["djdrho_curve_err"]}},
+        "dispersion": {"branches": branches, "k": stab.k_grid},
+        "stability": {"growth": stab.growth, "rho": stab.p_grid * rho_B, "k": stab.k_grid,
+                      "boundaries": stab.calibrated["whitham_boundaries_rho"],
+                      "md_rho": [r for r in md_rho if r / rho_B < closure.p_max], "k_tube": stab.k_tube,
+                      "other_boundaries": [(b, "Whitham boundary, closure fitting MD parabola")
+                                           for b in stab.md_parabola["whitham_boundaries_rho"]]},
+        "solver": {"rows": conv["rows"]},
+        "flux_fit": {"rho": data.rho, "j": data.j, "j_err": data.j_err, "fits": flux_fits},
+    }

@@ -1,25 +1,19 @@
-"""Figures of the Bagnold study (matplotlib, Agg); each function writes one PNG atomically."""
+"""Figures of the Bagnold study (Eqs. (4)-(7)): each function takes its data first and returns a
+matplotlib Figure."""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from pathlib import Path
 
-import matplotlib
 import matplotlib.ticker
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from kinwave.io import safe_write  # noqa: E402
+import numpy as np
+from matplotlib.figure import Figure
 
 
-def wave_speed_figure(
-    path: Path, curves: Sequence[dict], md: dict | None, paper: np.ndarray, flux_rho: np.ndarray | None = None,
-) -> Path:
+def wave_speed_figure(curves: Sequence[dict], *, md: dict | None, paper: np.ndarray) -> Figure:
     """U(rho0) of Eq. (7) (one curve per calibration, shaded 1 sigma) against MD and the paper's values."""
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    fig = Figure(figsize=(6.4, 4.4), layout="constrained")
+    ax = fig.subplots()
     for c in curves:
         ax.plot(c["rho"], c["U"], label=c["label"])
         ax.fill_between(c["rho"], c["U"] - c["U_err"], c["U"] + c["U_err"], alpha=0.25)
@@ -34,13 +28,13 @@ def wave_speed_figure(
     ax.set_ylabel(r"$U(\rho_0)$ (cm s$^{-1}$)")
     ax.set_title("Kinetic wave speed: Bagnold continuum Eq. (7) vs MD")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    return safe_write.save_figure(fig, path)
+    return fig
 
 
-def dispersion_figure(path: Path, k: np.ndarray, branches: Sequence[dict]) -> Path:
+def dispersion_figure(branches: Sequence[dict], *, k: np.ndarray) -> Figure:
     """Phase speed Re w/k and growth rate Im w of both branches against k for several rho0."""
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(9.0, 4.0))
+    fig = Figure(figsize=(9.0, 4.0), layout="constrained")
+    a1, a2 = fig.subplots(1, 2)
     for i, b in enumerate(branches):
         col = f"C{i}"
         a1.semilogx(k, b["kin"].real / k, color=col, label=f"kinetic, $\\rho_0$={b['rho0']:g}")
@@ -57,15 +51,16 @@ def dispersion_figure(path: Path, k: np.ndarray, branches: Sequence[dict]) -> Pa
     a2.axhline(0.0, color="0.6", lw=0.8)
     a2.set_yscale("symlog", linthresh=1.0)
     a2.legend(fontsize=7)
-    fig.tight_layout()
-    return safe_write.save_figure(fig, path)
+    return fig
 
 
-def stability_figure(path: Path, rho: np.ndarray, k: np.ndarray, growth: np.ndarray, boundaries: Sequence[float],
-                     md_rho: Sequence[float], k_tube: float, other_boundaries: Sequence[tuple[float, str]] = ()) -> Path:
+def stability_figure(growth: np.ndarray, *, rho: np.ndarray, k: np.ndarray, boundaries: Sequence[float],
+                     md_rho: Sequence[float], k_tube: float,
+                     other_boundaries: Sequence[tuple[float, str]] = ()) -> Figure:
     """Growth rate of the kinetic branch over (rho0, k), zero contour, the MD densities with waves, and
     Whitham boundaries of other closures (vertical dashed lines with labels)."""
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    fig = Figure(figsize=(6.4, 4.4), layout="constrained")
+    ax = fig.subplots()
     lim = float(np.nanmax(np.abs(growth)))
     mesh = ax.pcolormesh(rho, k, growth.T, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="auto")
     if np.nanmin(growth) < 0.0 < np.nanmax(growth):
@@ -82,16 +77,16 @@ def stability_figure(path: Path, rho: np.ndarray, k: np.ndarray, growth: np.ndar
     ax.set_title("Im $\\omega$ of kinetic branch (red: unstable); dotted: Whitham boundaries", fontsize=9)
     fig.colorbar(mesh, ax=ax, label="Im $\\omega$ (s$^{-1}$)")
     ax.legend(fontsize=7, loc="lower right")
-    fig.tight_layout()
-    return safe_write.save_figure(fig, path)
+    return fig
 
 
-def solver_figure(path: Path, rows: Sequence[dict]) -> Path:
-    """Grid size against error of w and against cost (median wall time)."""
+def solver_figure(rows: Sequence[dict]) -> Figure:
+    """Grid size against error of w, and error against cost (cell updates, steps x cells x 2 RK stages)."""
     n = np.array([r["cells"] for r in rows], dtype=float)
     err = np.array([r["rel_error"] for r in rows])
-    wall = np.array([r["wall_s_median"] for r in rows])
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(9.0, 4.0))
+    updates = np.array([r["cell_updates"] for r in rows], dtype=float)
+    fig = Figure(figsize=(9.0, 4.0), layout="constrained")
+    a1, a2 = fig.subplots(1, 2)
     phase = np.array([r["phase_speed_error"] / abs(r["phase_speed"]) for r in rows])
     growth = np.array([r["growth_rate_error"] / abs(r["growth_rate"]) for r in rows])
     a1.loglog(n, err, "o-", label="|$\\Delta\\omega$|/|$\\omega$| (complex)")
@@ -101,21 +96,21 @@ def solver_figure(path: Path, rows: Sequence[dict]) -> Path:
     a1.set_xlabel("cells N")
     a1.set_ylabel("relative error of $\\omega$")
     a1.legend(fontsize=8)
-    a2.loglog(wall, err, "s-")
-    for x, y, c in zip(wall, err, n):
+    a2.loglog(updates, err, "s-")
+    for x, y, c in zip(updates, err, n):
         a2.annotate(f"{int(c)}", (x, y), fontsize=7)
-    a2.set_xlabel("median wall time per run (s, shared machine)")
+    a2.set_xlabel("cost: cell updates per run")
     a2.set_ylabel("relative error of $\\omega$")
     for ax in (a1, a2):
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     fig.suptitle("FV solver (MUSCL + Rusanov + SSP-RK2): error and cost", fontsize=10)
-    fig.tight_layout()
-    return safe_write.save_figure(fig, path)
+    return fig
 
 
-def flux_fit_figure(path: Path, rho: np.ndarray, j: np.ndarray, j_err: np.ndarray, fits: Sequence[dict]) -> Path:
+def flux_fit_figure(rho: np.ndarray, j: np.ndarray, j_err: np.ndarray, *, fits: Sequence[dict]) -> Figure:
     """MD flux-density curve with the calibrated continuum fluxes (top) and normalised residuals (bottom)."""
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(6.4, 5.6), sharex=True, gridspec_kw={"height_ratios": [3, 1.3]})
+    fig = Figure(figsize=(6.4, 5.6), layout="constrained")
+    a1, a2 = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [3, 1.3]})
     a1.errorbar(rho, j, j_err, fmt=".", color="k", ms=3, label="MD flux curve")
     for i, f in enumerate(fits):
         a1.plot(f["rho_curve"], f["j_curve"], color=f"C{i}", label=f["label"])
@@ -126,5 +121,4 @@ def flux_fit_figure(path: Path, rho: np.ndarray, j: np.ndarray, j_err: np.ndarra
     a1.set_title("Calibration of $f_{xy}$ = A $\\lambda^2$ on the MD flux curve (Eq. 6)", fontsize=9)
     a2.set_xlabel(r"$\rho$ (particles cm$^{-2}$)")
     a2.set_ylabel("(data - fit)/err")
-    fig.tight_layout()
-    return safe_write.save_figure(fig, path)
+    return fig
