@@ -2,17 +2,14 @@
 # beyond the paper: one j(rho) for all rho0? non-dispersive waves?
 defaults:
   - base/hydra
+  - paper@paper                  # the paper's numbers (conf/paper.yaml)
   - _self_
 seed: 0                          # provenance only: no random draws
 # every wave.json matching runs_glob is used, grouped by its rho0 (the sweep's values and seeds are
-# set once, in the dvc.yaml matrix; for a Hydra multirun use runs_glob='data/runs/wave_velocity/*/wave.json')
+# set once, in conf/sweep.yaml; for a Hydra multirun use runs_glob='data/runs/wave_velocity/*/wave.json')
 runs_glob: data/wave_velocity/*/*/wave.json
 flux_density: paper_figures/flux_density.json                # the paper scene's j(rho) and Eq. (7) fit
-paper_U:                         # paper, paragraph after Eq. (3): "(10.0, -41 +- 2), (15.0, 5 +- 9),
-  "10.0": [-41.0, 2.0]           #  (18.7, 12 +- 11) and (22.5, 113.0 +- 4)"; cm s^-1
-  "15.0": [5.0, 9.0]
-  "18.7": [12.0, 11.0]
-  "22.5": [113.0, 4.0]
+paper_wave_velocity: ${paper.waves.wave_velocity.value}   # the paper's (rho0, U, U_err), cm s^-1
 slope:
   half_width: 3.0                # cm^-2; dj/drho from a quadratic through the points within rho0 +- 3
   min_samples: 50                # points with fewer (region, time) samples are not used

@@ -1,5 +1,7 @@
 """Pooling seeds, the comparison row and the collapse statistic on synthetic inputs."""
 
+import json
+
 import numpy as np
 import pytest
 
@@ -57,3 +59,29 @@ def test_pooled_modes_constancy():
     res = pooling.pooled_modes(runs)
     assert res["U_const"] == pytest.approx(10.08, abs=0.1)
     assert res["chi2_dof_const"] < 2
+
+
+def test_wave_table_puts_the_papers_values_beside_the_sweep(tmp_path):
+    rho = np.arange(2.0, 29.0)
+    scene = {"long": _curve(-4000.0, 30.0, rho, 5.0), "min_samples": 1, "md_parameters": {"L": 15.0}}
+
+    def run(rho0, seed):
+        return {"rho0": rho0, "seed": seed, "U_blocks": [-80.0, -79.0], "U": -79.5, "steady_state_time": 1.0,
+                "U_by_max_lag": {"0.1": -78.0}, "flux": _curve(-4000.0, 30.0, rho, 5.0),
+                "modes": [1, 2], "mode_U_blocks": [[-80.0, -81.0], [-79.0, -80.0]]}
+
+    for rho0 in (10.0, 12.0):
+        for seed in (0, 1):
+            d = tmp_path / f"rho0={rho0}" / f"seed={seed}"
+            d.mkdir(parents=True)
+            (d / "wave.json").write_text(json.dumps(run(rho0, seed)))
+    runs = pooling.load_runs(str(tmp_path / "*" / "*" / "wave.json"))
+    assert sorted(runs) == [10.0, 12.0] and all(len(v) == 2 for v in runs.values())
+    t = pooling.wave_table(runs, scene, [[10.0, -41.0, 2.0], [22.5, 113.0, 4.0]], half_width=3.0, min_samples=1,
+                           n_sigma=2.0)
+    assert list(t.frame.columns[:len(pooling.COLUMNS)]) == pooling.COLUMNS
+    assert t.frame.U_paper.tolist()[0] == -41.0 and np.isnan(t.frame.U_paper.tolist()[1])  # no paper value at 12
+    assert len(t.dispersion_frame) == 2 * 2 and t.dispersion_frame.wavelength.tolist()[:2] == [15.0, 7.5]
+    assert t.collapse["chi2"] == pytest.approx(0.0)  # the same j(rho) at both rho0
+    with pytest.raises(ValueError, match="runs_glob"):
+        pooling.load_runs(str(tmp_path / "none" / "*.json"))

@@ -6,13 +6,20 @@ values, U(10) = -41 < 0 and U(22.5) = +113 > 0 with "zero velocity at rho_o ~ 15
 of a flux curve with a minimum near 15 in exactly this frame: below the minimum dj/drho < 0 (waves
 move down), above it dj/drho > 0 (waves move up, against the flow, as traffic jams). So the
 paper's U is compared with ours without a change of sign.
+
+:func:`wave_table` does all of it for the sweep (stage wave_velocity_table).
 """
 
 from __future__ import annotations
 
+import glob
+import json
+from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pandas as pd
 
 from kinwave.analysis import flux, waves
 
@@ -129,3 +136,66 @@ def collapse(curves: dict[float, flux.FluxCurve], *, min_samples: int) -> dict[s
     return {"shared_densities": rhos, "chi2": chi2, "dof": dof,
             "chi2_dof": chi2 / dof if dof else float("nan"), "by_density": pair_rows,
             "max_relative_spread": max((p["relative_spread"] for p in pair_rows), default=float("nan"))}
+
+
+# Leading columns of wave_velocity.csv, in this order (the rest follow as comparison_row gives them)
+COLUMNS = ["rho0", "U", "U_err", "djdrho_curve", "djdrho_curve_err", "djdrho_fit", "djdrho_fit_err",
+           "U_paper", "U_paper_err", "agrees"]
+
+
+def load_runs(pattern: str) -> dict[float, list[dict[str, Any]]]:
+    """Every wave.json of stage wave_velocity matching the glob ``pattern``, grouped by its rho0
+    (files in sorted order within a group)."""
+    runs: dict[float, list[dict[str, Any]]] = {}
+    for path in sorted(glob.glob(pattern)):
+        run = json.loads(Path(path).read_text())
+        runs.setdefault(float(run["rho0"]), []).append(run)
+    if not runs:
+        raise ValueError(f"runs_glob={pattern!r} matches no wave.json (run stage wave_velocity first)")
+    return runs
+
+
+@dataclass(frozen=True)
+class WaveTable:
+    """The pooled sweep: ``frame`` (one row per rho0, wave_velocity.csv), ``slope_curve`` (dj/drho of
+    the scene's Eq. (7) fit on a grid: rho, slope, err), ``own_curves`` (each rho0's pooled j(rho)),
+    ``collapse`` (:func:`collapse` of them, with the curves), ``dispersion`` (:func:`pooled_modes` per
+    rho0) and its long form ``dispersion_frame`` (one row per mode), ``length`` (L of the scene, cm)."""
+
+    frame: pd.DataFrame
+    slope_curve: dict[str, np.ndarray]
+    own_curves: dict[float, dict[str, Any]]
+    collapse: dict[str, Any]
+    dispersion: list[dict[str, Any]]
+    dispersion_frame: pd.DataFrame
+    length: float
+
+
+def wave_table(runs: dict[float, list[dict[str, Any]]], scene: dict[str, Any],
+               paper: list[list[float]] | list[tuple[float, float, float]], *, half_width: float,
+               min_samples: int, n_sigma: float) -> WaveTable:
+    """U(rho0) of the sweep (``runs``: wave.json records by rho0, :func:`load_runs`) against the slope
+    dj/drho of Eq. (3), of each rho0's own pooled j(rho) and of the paper scene's curve and its Eq. (7)
+    fit (``scene``: flux_density.json), and against the paper's (rho0, U, U_err) rows ``paper``
+    (rho0 without a paper value get NaN); plus one j(rho)? (:func:`collapse`) and the dispersion of
+    the Fourier modes (:func:`pooled_modes`)."""
+    scene_curve = curve_from_dict(scene["long"])
+    scene_fit = flux.fit_parabola(scene_curve, min_samples=scene["min_samples"])
+    paper_u = {f"{float(r):.1f}": (float(u), float(e)) for r, u, e in paper}
+    rho0s = sorted(runs)
+    rows = [comparison_row(r, runs[r], scene_curve, scene_fit, paper_u.get(f"{r:.1f}", (float("nan"),) * 2),
+                           half_width=half_width, min_samples=min_samples, n_sigma=n_sigma) for r in rho0s]
+    frame = pd.DataFrame(rows)
+    frame = frame[COLUMNS + [c for c in frame.columns if c not in COLUMNS]]
+    grid = np.linspace(min(rho0s) - 1, max(rho0s) + 1, 100)
+    slope, err = np.array([scene_fit.slope(x) for x in grid]).T
+    own = {r: pool_curves([run["flux"] for run in runs[r]]) for r in rho0s}
+    coll = collapse(own, min_samples=min_samples)
+    coll["curves"] = {str(r): c.as_dict() for r, c in own.items()}
+    disp = [{"rho0": r, **pooled_modes(runs[r])} for r in rho0s]
+    length = float(scene["md_parameters"]["L"])
+    disp_frame = pd.DataFrame([{"rho0": d["rho0"], "mode": m, "wavelength": length / m, "U_m": u, "U_m_err": e,
+                                "chi2_dof_const": d["chi2_dof_const"]}
+                               for d in disp for m, u, e in zip(d["modes"], d["mode_U"], d["mode_U_err"])])
+    return WaveTable(frame, {"rho": grid, "slope": slope, "err": err}, {r: c.as_dict() for r, c in own.items()},
+                     coll, disp, disp_frame, length)
