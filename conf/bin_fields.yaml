@@ -2,11 +2,12 @@
 # and Fig. 1 (space-time strips of density and velocity).
 defaults:
   - base/hydra
+  - paper@paper              # the paper's numbers (conf/paper.yaml)
   - analysis/fields@fields
   - _self_
 seed: 0                      # provenance only: binning draws no random numbers (the MD seed is in the trajectory)
 trajectory: data/md/paper/trajectory.h5   # the paper scene L=15, W=1, rho0=25 (stage md_paper)
-# fields: n_regions, sample_interval from conf/analysis/fields.yaml (15 regions, every 5 ms, as the paper)
+# fields: n_regions, sample_interval from conf/analysis/fields.yaml (the paper's regions and sampling)
 fig1:
   t_start: 0.0               # s; the paper's strips start from the uniform initial state
   t_end: 3.0                 # s; 600 strips: formation of the dense region and several of its passages

@@ -2,6 +2,7 @@
 # Fig. 2) with the parabolic fit of Eq. (7).
 defaults:
   - base/hydra
+  - paper@paper                 # the paper's numbers (conf/paper.yaml)
   - analysis/steady@steady
   - _self_
 seed: 0                         # provenance only: no random draws (the MD seed is in the field file)
@@ -11,13 +12,13 @@ flux:
   n_blocks: 20                  # batch means over the long window (blocks of >= 1 s >> correlation time)
   min_samples: 50               # points behind fewer (region, time) samples are drawn hollow / not fitted
 paper_window:
-  iterations: 10000             # paper: "obtained by averaging over 10,000 iterations" = 10^4 MD steps
+  iterations: ${paper.fields.flux_iterations.value}   # the paper's averaging window, in MD steps
   n_blocks: 10                  # 0.5 s / 10 = 50 ms blocks: the error of this short window is only indicative
 extremum:                       # minimum of the measured curve without the parabola (local quadratic)
   half_width: 3.0               # cm^-2 around the lowest point
   min_samples: 50
 blocking_check: [5, 10, 20, 40] # batch counts for the plateau check of the long-window error
-paper_extremum_rho: 15          # paper after Eq. (3): "a decrease to zero velocity at rho_o ~ 15"
+paper_extremum_rho: ${paper.waves.U_zero_rho.value}   # where the paper's U(rho0) = dj/drho vanishes
 accuracy:
   note: >-
     Statistical: the long window's error bars come from batch means over n_blocks blocks (their own

@@ -14,6 +14,5 @@ accuracy:
     (make paper, 4 seeds x 15 s): U to +-0.6..3.1 cm/s (errors from the 20 (seed, block) estimates;
     the seed-to-seed errors agree within their own ~40 % uncertainty), below the paper's own
     +-2..11 cm/s and comparable to the method's track-length systematics (1.5-7 cm/s, wave_velocity.md).
-    Cost: 20 runs, sum of N over the 5 rho0 = 1368 discs x 3e5 steps x 4 seeds = 1.6e9
-    particle-steps: the md_sweep + wave_velocity stages took ~4 min wall (2.2 min CPU) on the shared
-    2-core machine.
+    Cost: 20 runs, sum of N over the 5 rho0 of conf/sweep.yaml = 1368 discs x 3e5 steps x 4 seeds
+    = 1.6e9 particle-steps.

@@ -1,8 +1,9 @@
-# Sensitivity of the measured wave velocity U(rho0) to what the paper leaves open or we chose
-# (paper, paragraph after Eq. (3): U(10.0) = -41 +- 2, U(22.5) = 113.0 +- 4 cm/s; our sweep,
-# paper_figures/wave_velocity.md, finds about half of each). docs/wave_sensitivity.md.
+# Sensitivity of the measured wave velocity U(rho0) to what the paper leaves open or we chose, at
+# the two ends of the paper's sweep (paper.waves.wave_velocity; our sweep, paper_figures/wave_velocity.md,
+# finds about half of each). docs/wave_sensitivity.md.
 defaults:
   - base/hydra
+  - paper@paper              # the paper's numbers (conf/paper.yaml)
   - md_sweep@md              # the scene: conf/md_run.yaml (paper parameters) ...
   - analysis/fields@fields   # ... binned as the paper: 15 regions, every 5 ms
   - analysis/steady@steady
@@ -10,10 +11,9 @@ defaults:
   - _self_
 seed: 0                      # provenance only; the runs use `seeds` (md.seed / md.rho0 are not used)
 seeds: [0, 1]                # 2 independent runs per (variant, rho0)
-rho0s: [10.0, 22.5]          # cm^-2: the two ends of the paper's sweep, where ours is ~half the paper's
-paper_U:                     # paper, paragraph after Eq. (3), cm s^-1
-  "10.0": [-41.0, 2.0]
-  "22.5": [113.0, 4.0]
+rho0s:                       # cm^-2: the two ends of the paper's sweep, where ours is ~half the paper's
+  - ${paper.waves.wave_velocity.value.0.0}
+  - ${paper.waves.wave_velocity.value.3.0}
 md:
   duration: 16.0             # s per run (see accuracy)
   accuracy:
@@ -51,6 +51,6 @@ accuracy:
     2 x 15 s of j(rho) to +-0.5-5 cm/s. Early windows: 2 seeds only, error = seed scatter (crude,
     +-1-20 cm/s), enough to see a factor 2. Cost: 24 runs of 16 s, (150 + 338) discs x 3.2e5 steps
     each, 1.9e9 particle-steps (lighter/heavier discs and Gear cost 1.4-2x a Verlet step of the
-    baseline): 82-101 s wall (68-74 s CPU) on the shared 2-core machine (load ~3), three runs measured.
+    baseline).
 out_dir: data/runs/wave_sensitivity/${kw_run_name:${hydra:job.override_dirname}}
 figures_dir: ${out_dir}

@@ -1,12 +1,13 @@
 # Wave velocity of density fluctuations in one MD run (rho0, seed) (paper, paragraph after Eq. (3)).
 defaults:
   - base/hydra
+  - paper@paper              # the paper's numbers (conf/paper.yaml)
   - md_sweep@md              # the MD scene of the sweep (conf/md_sweep.yaml = conf/md_run.yaml + duration)
   - analysis/fields@fields
   - analysis/steady@steady
   - analysis/waves@waves
   - _self_
-rho0: 22.5                   # cm^-2; the paper's sweep: 10.0, 15.0, 18.7, 22.5 (and the Fig. 1 scene, 25)
+rho0: 22.5                   # cm^-2, one of the sweep's (conf/sweep.yaml; dvc.yaml sets it per job)
 seed: 0
 md:
   rho0: ${rho0}

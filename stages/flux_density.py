@@ -39,7 +39,7 @@ def main(cfg: DictConfig, out: Outputs) -> None:
         "extremum_rho_curve": ext,
         "extremum_rho_curve_err": ext_err,
         "paper_extremum_rho": cfg.paper_extremum_rho,
-        "paper_extremum_rho_source": "text after Eq. (3): 'a decrease to zero velocity at rho_o ~ 15'",
+        "paper_extremum_rho_source": f"{cfg.paper.waves.U_zero_rho.where}: '{cfg.paper.waves.U_zero_rho.quote}'",
         "steady_state_time": state.time,
         "steady_state": state.as_dict(),
         "averaging_window": {
@@ -59,7 +59,7 @@ def main(cfg: DictConfig, out: Outputs) -> None:
     }
     figs = Path(cfg.figures_dir)
     out.json(figs / "flux_density.json", result)
-    out.figure(figs / "fig2_flux_density.png", md_figures.fig2(result, cfg.flux.min_samples))
+    out.figure(figs / "fig2_flux_density.png", md_figures.fig2(result, min_samples=cfg.flux.min_samples))
 
 
 if __name__ == "__main__":

@@ -12,8 +12,10 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from stage_config import stage_config
 
-from kinwave.studies.wave_sensitivity import densest_track
+from kinwave.md.scene import Scene
+from kinwave.studies.wave_sensitivity import densest_track, study
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -95,3 +97,9 @@ def test_densest_track_rejects_bad_parameters():
         densest_track(d, 5e-3, 1.0, smooth=3, max_step=8.0, min_duration=0.05)
     with pytest.raises(ValueError, match="min_duration"):
         densest_track(d, 5e-3, 1.0, smooth=3, max_step=1.5, min_duration=0.001)
+
+
+def test_study_refuses_a_density_the_paper_gives_no_velocity_for():
+    cfg = stage_config("wave_sensitivity", ["rho0s=[10.0,12.0]"])
+    with pytest.raises(ValueError, match=r"no U at rho0 = \['12.0'\]"):
+        study(Scene.from_config(cfg.md), cfg, cfg.paper.waves.wave_velocity.value)

@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
 
 import numpy as np
-
-from kinwave.io import safe_write
+from matplotlib.figure import Figure
 
 
 def _pm(value: float, err: float, digits: int = 1) -> str:
@@ -61,13 +59,12 @@ def markdown(result: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def plot(result: dict[str, Any], path: str | Path) -> Path:
+def plot(result: dict[str, Any]) -> Figure:
     """U (both methods) and dj/drho per variant at each rho0, with the paper's U as a band."""
-    import matplotlib.pyplot as plt
-
     keys = list(next(iter(result["variants"].values())).keys())
     names = list(result["variants"])
-    fig, axes = plt.subplots(1, len(keys), figsize=(4.2 * len(keys), 3.6), squeeze=False)
+    fig = Figure(figsize=(4.2 * len(keys), 3.8), layout="constrained")
+    axes = fig.subplots(1, len(keys), squeeze=False)
     x = np.arange(len(names))
     for ax, key in zip(axes[0], keys):
         pts = [result["variants"][n][key] for n in names]
@@ -75,13 +72,12 @@ def plot(result: dict[str, Any], path: str | Path) -> Path:
                                                (0.0, "U_densest", "U_densest_err", "U, densest region", "s"),
                                                (0.2, "slope", "slope_err", "dj/drho (own j)", "^")):
             ax.errorbar(x + off, [p[field] for p in pts], [p[err] for p in pts], fmt=marker, ms=4,
-                        capsize=2, label=label)
+                        capsize=2, label=f"{label} (cm/s)")
         pu, pe = result["paper_U"][key]
-        ax.axhspan(pu - pe, pu + pe, color="0.8", label="paper U")
+        ax.axhspan(pu - pe, pu + pe, color="0.8", label="paper U (cm/s)")
         ax.axhline(0, color="k", lw=0.5)
         ax.set_xticks(x, names, rotation=20, fontsize=8)
         ax.set_title(f"rho0 = {key} cm$^{{-2}}$", fontsize=9)
         ax.set_ylabel("cm s$^{-1}$")
     axes[0][0].legend(fontsize=7)
-    fig.tight_layout()
-    return safe_write.save_figure(fig, path)
+    return fig

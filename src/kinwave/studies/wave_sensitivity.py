@@ -190,3 +190,37 @@ def paper_scale(points: dict[str, dict[str, Any]], paper_u: dict[str, list[float
         return {"ratios": ratios, "z_common": float("nan")}
     a, b = list(ratios.values())[:2]
     return {"ratios": ratios, "z_common": float((a["s"] - b["s"]) / np.hypot(a["s_err"], b["s_err"]))}
+
+
+def study(scene: Scene, conf: dict[str, Any], paper: list[list[float]]) -> dict[str, Any]:
+    """U(rho0), v_mean and dj/drho at each of ``conf["rho0s"]`` for every variant of
+    ``conf["variants"]`` (mass_factor, integrator), ``conf["seeds"]`` runs of ``scene`` each, measured
+    in the steady state and in the early windows, against the paper's (rho0, U, U_err) rows ``paper``;
+    with the factor U_paper / U per variant (:func:`paper_scale`) and what the mass does to a contact.
+    ``conf``: the options of conf/wave_sensitivity.yaml (fields, steady, waves, densest,
+    transient_windows, transient_max_lag, flux_n_blocks, slope, contact_speeds)."""
+    paper_u = {f"{float(r):.1f}": [float(u), float(e)] for r, u, e in paper}
+    keys = [f"{float(r):.1f}" for r in conf["rho0s"]]
+    missing = [k for k in keys if k not in paper_u]
+    if missing:
+        raise ValueError(f"rho0s={list(conf['rho0s'])}: the paper gives no U at rho0 = {missing} "
+                         f"(it does at {sorted(paper_u)})")
+    wv, slope = conf["waves"], conf["slope"]
+    measure = dict(steady_cfg=dict(conf["steady"]), n_blocks=wv["n_blocks"], max_lag=wv["max_lag"],
+                   min_correlation=wv["min_correlation"], densest=dict(conf["densest"]),
+                   transient_windows=[list(w) for w in conf["transient_windows"]],
+                   transient_max_lag=conf["transient_max_lag"], flux_n_blocks=conf["flux_n_blocks"], **slope)
+    result: dict[str, Any] = {"seeds": list(conf["seeds"]), "duration": scene.duration,
+                              "paper_U": {k: paper_u[k] for k in keys}, "variants": {}, "runs": {},
+                              "contacts": {}, "paper_scale": {}}
+    for name, var in conf["variants"].items():
+        result["variants"][name], result["runs"][name] = {}, {}
+        for rho0, key in zip(conf["rho0s"], keys):
+            runs = [measure_run(simulate(scene, float(rho0), int(seed), mass_factor=var["mass_factor"],
+                                         integrator=var["integrator"], **conf["fields"]), float(rho0), **measure)
+                    for seed in conf["seeds"]]
+            result["runs"][name][key] = runs
+            result["variants"][name][key] = pool_point(runs, float(rho0), **slope)
+        result["paper_scale"][name] = paper_scale(result["variants"][name], result["paper_U"])
+        result["contacts"][name] = contacts(scene.grains, var["mass_factor"], list(conf["contact_speeds"]))
+    return result
