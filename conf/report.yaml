@@ -1,7 +1,6 @@
 # The replication report (paper_figures/REPORT.md and REPORT.html): every number of the paper beside
-# ours. Each row is declared here and filled from a stage output; nothing is typed in except the
-# paper's own values, each quoted with where it stands in the paper (J. Lee & M. Leibig, J. Phys. I
-# France 4, 507 (1994); /work/shared/paper/lee-leibig-1994-density-waves.tex).
+# ours. Each row is declared here and filled from a stage output; the paper's values, its words and
+# where they stand come from conf/paper.yaml (J. Lee & M. Leibig, J. Phys. I France 4, 507 (1994)).
 #
 # A row:
 #   quantity      what is compared, in the paper's terms
@@ -17,6 +16,7 @@
 #   note          one line on the difference, shown when the verdict is "differs"
 defaults:
   - base/hydra
+  - paper@paper         # the paper's numbers (conf/paper.yaml)
   - _self_
 
 seed: 0                 # provenance only: the report draws no random numbers
@@ -30,16 +30,16 @@ intro: >-
 agreement_sigma: 2.0
 
 rows:
-  - quantity: "Contrast at t = 0, M(0)/W (N0 = 10^4, densities in [0.3, 0.8])"
+  - quantity: "Contrast at t = 0, M(0)/W (N0 = 10^4, densities in [${paper.interfaces.rho_min.value}, ${paper.interfaces.rho_max.value}])"
     source: paper_figures/interfaces.json
     value: m0
     error: m0_sem
     error_kind: s.e. of the mean over runs
     divide_by: model.w
-    paper_value: 0.6666666666666666   # 2/3
+    paper_value: ${paper.interfaces.m0_over_w.value}
     paper_error: null                  # exact (analytic)
-    paper_quote: "It is also possible to show exactly that M(0) = 2W/3."
-    paper_where: "text on Fig. 4"
+    paper_quote: ${paper.interfaces.m0_over_w.quote}
+    paper_where: ${paper.interfaces.m0_over_w.where}
     config_keys: [n0, contrast.runs_many, seed]
     note: ""
   - quantity: "Late-time contrast M(t)/W at t = 0.5 R L/J0"
@@ -47,11 +47,11 @@ rows:
     value: m_late_over_w
     error: m_late_over_w_sem
     error_kind: s.e. of the mean over runs
-    paper_value: 2.0
+    paper_value: ${paper.interfaces.m_late_over_w.value}
     paper_error: null                  # the paper writes "approximately", no error bar
     paper_precision: 0.5             # quoted as an approximate whole number: half a unit of its last digit
-    paper_quote: "At long times M(t) \u2248 2W."
-    paper_where: "paragraph after Fig. 4's analytic curve"
+    paper_quote: ${paper.interfaces.m_late_over_w.quote}
+    paper_where: ${paper.interfaces.m_late_over_w.where}
     config_keys: [n0, contrast.runs_many, late.t]
     note: "The paper's \u2248 has no error bar; ours still rises with t as interfaces keep merging (interfaces.json: m_over_w_at), so the value depends on when 'long times' is read."
   - quantity: "Late-time contrast M(t)/W at t = 2 R L/J0"
@@ -59,22 +59,22 @@ rows:
     value: m_over_w_at.2.mean
     error: m_over_w_at.2.sem
     error_kind: s.e. of the mean over runs
-    paper_value: 2.0
+    paper_value: ${paper.interfaces.m_late_over_w.value}
     paper_error: null
     paper_precision: 0.5             # quoted as an approximate whole number: half a unit of its last digit
-    paper_quote: "At long times M(t) \u2248 2W."
-    paper_where: "paragraph after Fig. 4's analytic curve"
+    paper_quote: ${paper.interfaces.m_late_over_w.quote}
+    paper_where: ${paper.interfaces.m_late_over_w.where}
     config_keys: [n0, contrast.runs_many]
     note: "As the row above, at a later time. No contrast exceeds 2W, so M/W approaches 2 from below as only the largest contrasts survive."
-  - quantity: "Interfaces left at t = 0.486 of N0 = 400 (Fig. 3b)"
+  - quantity: "Interfaces left at t = ${paper.interfaces.fig3_t.value} of N0 = ${paper.interfaces.fig3_n0.value} (Fig. 3b)"
     source: paper_figures/interfaces.json
     value: n_at_0486.mean
     error: n_at_0486.std
-    error_kind: "s.d. of one run: the paper's 33 is one run"
-    paper_value: 33
+    error_kind: "s.d. of one run: the paper's ${paper.interfaces.fig3_remaining.value} is one run"
+    paper_value: ${paper.interfaces.fig3_remaining.value}
     paper_error: null
-    paper_quote: "after a time t = .486 ... there are only 33 interfaces which remain"
-    paper_where: "text on Fig. 3"
+    paper_quote: ${paper.interfaces.fig3_remaining.quote}
+    paper_where: ${paper.interfaces.fig3_remaining.where}
     config_keys: [count.n0, count.seeds]
     note: "The paper's count is a single realisation; compare it with the spread of one run, not the s.e. of the mean."
   - quantity: "Density of the flux extremum, rho at max |j| (Fig. 2; long average)"
@@ -82,137 +82,141 @@ rows:
     value: extremum_rho
     error: extremum_rho_err
     error_kind: s.e. from the parabola fit of j(rho)
-    paper_value: 15.0
+    paper_value: ${paper.waves.U_zero_rho.value}
     paper_error: null
     paper_precision: 0.5             # quoted as an approximate whole number: half a unit of its last digit
-    paper_quote: "a decrease to zero velocity at rho_o \u2248 15"
-    paper_where: "paragraph after Eq. (3)"
+    paper_quote: ${paper.waves.U_zero_rho.quote}
+    paper_where: ${paper.waves.U_zero_rho.where}
     config_keys: [fields_file]
     note: "The paper's \u2248 15 (from where U changes sign) has no error bar; ours depends on the averaging window, see the next row."
-  - quantity: "Density of the flux extremum (Fig. 2; the paper's 10,000-iteration window)"
+  - quantity: "Density of the flux extremum (Fig. 2; the paper's ${paper.fields.flux_iterations.value}-iteration window)"
     source: paper_figures/flux_density.json
     value: fit_paper_window.extremum_rho
     error: fit_paper_window.extremum_rho_err
     error_kind: s.e. from the parabola fit of j(rho)
-    paper_value: 15.0
+    paper_value: ${paper.waves.U_zero_rho.value}
     paper_error: null
     paper_precision: 0.5             # quoted as an approximate whole number: half a unit of its last digit
-    paper_quote: "a decrease to zero velocity at rho_o \u2248 15"
-    paper_where: "paragraph after Eq. (3)"
+    paper_quote: ${paper.waves.U_zero_rho.quote}
+    paper_where: ${paper.waves.U_zero_rho.where}
     config_keys: [fields_file]
-    note: "The same fit as the row above, over the paper's averaging window of 10,000 iterations."
-  - quantity: "Wave velocity U(rho0 = 10.0), cm/s"
+    note: "The same fit as the row above, over the paper's averaging window of ${paper.fields.flux_iterations.value} iterations."
+  - quantity: "Wave velocity U(rho0 = ${paper.waves.wave_velocity.value.0.0}), cm/s"
     source: paper_figures/wave_velocity.csv
-    where: {rho0: 10.0}
+    where:
+      rho0: ${paper.waves.wave_velocity.value.0.0}
     value: U
     error: U_err
-    paper_value: -41.0
-    paper_error: 2.0
-    paper_quote: "(10.0, -41 \u00b1 2)"
-    paper_where: "paragraph after Eq. (3)"
+    paper_value: ${paper.waves.wave_velocity.value.0.1}
+    paper_error: ${paper.waves.wave_velocity.value.0.2}
+    paper_quote: ${paper.waves.wave_velocity.quote}
+    paper_where: ${paper.waves.wave_velocity.where}
     config_keys: [runs_glob]
     note: "paper_figures/wave_velocity.md sets ours against our own dj/drho (Eq. (3)); the paper does not state the particle mass (conf/md_run.yaml), one input the MD's U depends on."
-  - quantity: "Wave velocity U(rho0 = 15.0), cm/s"
+  - quantity: "Wave velocity U(rho0 = ${paper.waves.wave_velocity.value.1.0}), cm/s"
     source: paper_figures/wave_velocity.csv
-    where: {rho0: 15.0}
+    where:
+      rho0: ${paper.waves.wave_velocity.value.1.0}
     value: U
     error: U_err
-    paper_value: 5.0
-    paper_error: 9.0
-    paper_quote: "(15.0, 5 \u00b1 9)"
-    paper_where: "paragraph after Eq. (3)"
+    paper_value: ${paper.waves.wave_velocity.value.1.1}
+    paper_error: ${paper.waves.wave_velocity.value.1.2}
+    paper_quote: ${paper.waves.wave_velocity.quote}
+    paper_where: ${paper.waves.wave_velocity.where}
     config_keys: [runs_glob]
     note: "paper_figures/wave_velocity.md sets ours against our own dj/drho (Eq. (3)); the paper does not state the particle mass (conf/md_run.yaml), one input the MD's U depends on."
-  - quantity: "Wave velocity U(rho0 = 18.7), cm/s"
+  - quantity: "Wave velocity U(rho0 = ${paper.waves.wave_velocity.value.2.0}), cm/s"
     source: paper_figures/wave_velocity.csv
-    where: {rho0: 18.7}
+    where:
+      rho0: ${paper.waves.wave_velocity.value.2.0}
     value: U
     error: U_err
-    paper_value: 12.0
-    paper_error: 11.0
-    paper_quote: "(18.7, 12 \u00b1 11)"
-    paper_where: "paragraph after Eq. (3)"
+    paper_value: ${paper.waves.wave_velocity.value.2.1}
+    paper_error: ${paper.waves.wave_velocity.value.2.2}
+    paper_quote: ${paper.waves.wave_velocity.quote}
+    paper_where: ${paper.waves.wave_velocity.where}
     config_keys: [runs_glob]
     note: "paper_figures/wave_velocity.md sets ours against our own dj/drho (Eq. (3)); the paper does not state the particle mass (conf/md_run.yaml), one input the MD's U depends on."
-  - quantity: "Wave velocity U(rho0 = 22.5), cm/s"
+  - quantity: "Wave velocity U(rho0 = ${paper.waves.wave_velocity.value.3.0}), cm/s"
     source: paper_figures/wave_velocity.csv
-    where: {rho0: 22.5}
+    where:
+      rho0: ${paper.waves.wave_velocity.value.3.0}
     value: U
     error: U_err
-    paper_value: 113.0
-    paper_error: 4.0
-    paper_quote: "(22.5, 113.0 \u00b1 4)"
-    paper_where: "paragraph after Eq. (3)"
+    paper_value: ${paper.waves.wave_velocity.value.3.1}
+    paper_error: ${paper.waves.wave_velocity.value.3.2}
+    paper_quote: ${paper.waves.wave_velocity.quote}
+    paper_where: ${paper.waves.wave_velocity.where}
     config_keys: [runs_glob]
     note: "paper_figures/wave_velocity.md sets ours against our own dj/drho (Eq. (3)); the paper does not state the particle mass (conf/md_run.yaml), one input the MD's U depends on."
   - quantity: "Bagnold model (Eqs. (5)-(7)) fitted to our j(rho): density where U = 0"
     source: paper_figures/bagnold.json
     value: U_zero.p_max_free.rho_zero
-    paper_value: 15.0
+    paper_value: ${paper.waves.U_zero_rho.value}
     paper_error: null
     paper_precision: 0.5             # quoted as an approximate whole number: half a unit of its last digit
-    paper_quote: "a decrease to zero velocity at rho_o \u2248 15"
-    paper_where: "paragraph after Eq. (3); Eq. (7) gives U(p_o)"
+    paper_quote: ${paper.waves.U_zero_rho.quote}
+    paper_where: "${paper.waves.U_zero_rho.where}; Eq. (7) gives U(p_o)"
     config_keys: [closure.p_max, closure.p_max_upper]
     note: "For Bagnold's f_xy ~ lambda^2 the flux extremum sits at p = 4 p_max / 9 (rho <= 12.8 for any p_max up to hexagonal packing), so the continuum cannot put U = 0 at 15; bagnold.json: sensitivity."
-  - quantity: "Bagnold continuum, Eq. (7), fitted to our j(rho): U(rho_o = 10.0)"
+  - quantity: "Bagnold continuum, Eq. (7), fitted to our j(rho): U(rho_o = ${paper.waves.wave_velocity.value.0.0})"
     source: paper_figures/bagnold.json
-    value: U_table.p_max_free.[rho0=10.0].U
-    error: U_table.p_max_free.[rho0=10.0].U_err_scaled
+    value: U_table.p_max_free.[rho0=${paper.waves.wave_velocity.value.0.0}].U
+    error: U_table.p_max_free.[rho0=${paper.waves.wave_velocity.value.0.0}].U_err_scaled
     error_kind: "fit error scaled by sqrt(chi2/dof)"
-    paper_value: -41.0
-    paper_error: 2.0
-    paper_quote: "(10.0, -41.0 \u00b1 2.0)"
-    paper_where: "paragraph after Eq. (3) (MD); the paper gives Eq. (7) but no continuum numbers"
+    paper_value: ${paper.waves.wave_velocity.value.0.1}
+    paper_error: ${paper.waves.wave_velocity.value.0.2}
+    paper_quote: ${paper.waves.wave_velocity.quote}
+    paper_where: "${paper.waves.wave_velocity.where} (MD); the paper gives Eq. (7) but no continuum numbers"
     config_keys: [closure.p_max]
     note: "The Bagnold closure does not fit our MD flux curve (bagnold.json: fit chi2/dof), so its U(rho_o) inherits that misfit; docs/bagnold.md."
-  - quantity: "Bagnold continuum, Eq. (7), fitted to our j(rho): U(rho_o = 15.0)"
+  - quantity: "Bagnold continuum, Eq. (7), fitted to our j(rho): U(rho_o = ${paper.waves.wave_velocity.value.1.0})"
     source: paper_figures/bagnold.json
-    value: U_table.p_max_free.[rho0=15.0].U
-    error: U_table.p_max_free.[rho0=15.0].U_err_scaled
+    value: U_table.p_max_free.[rho0=${paper.waves.wave_velocity.value.1.0}].U
+    error: U_table.p_max_free.[rho0=${paper.waves.wave_velocity.value.1.0}].U_err_scaled
     error_kind: "fit error scaled by sqrt(chi2/dof)"
-    paper_value: 5.0
-    paper_error: 9.0
-    paper_quote: "(15.0, 5.0 \u00b1 9.0)"
-    paper_where: "paragraph after Eq. (3) (MD); the paper gives Eq. (7) but no continuum numbers"
+    paper_value: ${paper.waves.wave_velocity.value.1.1}
+    paper_error: ${paper.waves.wave_velocity.value.1.2}
+    paper_quote: ${paper.waves.wave_velocity.quote}
+    paper_where: "${paper.waves.wave_velocity.where} (MD); the paper gives Eq. (7) but no continuum numbers"
     config_keys: [closure.p_max]
     note: "The Bagnold closure does not fit our MD flux curve (bagnold.json: fit chi2/dof), so its U(rho_o) inherits that misfit; docs/bagnold.md."
-  - quantity: "Bagnold continuum, Eq. (7), fitted to our j(rho): U(rho_o = 18.7)"
+  - quantity: "Bagnold continuum, Eq. (7), fitted to our j(rho): U(rho_o = ${paper.waves.wave_velocity.value.2.0})"
     source: paper_figures/bagnold.json
-    value: U_table.p_max_free.[rho0=18.7].U
-    error: U_table.p_max_free.[rho0=18.7].U_err_scaled
+    value: U_table.p_max_free.[rho0=${paper.waves.wave_velocity.value.2.0}].U
+    error: U_table.p_max_free.[rho0=${paper.waves.wave_velocity.value.2.0}].U_err_scaled
     error_kind: "fit error scaled by sqrt(chi2/dof)"
-    paper_value: 12.0
-    paper_error: 11.0
-    paper_quote: "(18.7, 12.0 \u00b1 11.0)"
-    paper_where: "paragraph after Eq. (3) (MD); the paper gives Eq. (7) but no continuum numbers"
+    paper_value: ${paper.waves.wave_velocity.value.2.1}
+    paper_error: ${paper.waves.wave_velocity.value.2.2}
+    paper_quote: ${paper.waves.wave_velocity.quote}
+    paper_where: "${paper.waves.wave_velocity.where} (MD); the paper gives Eq. (7) but no continuum numbers"
     config_keys: [closure.p_max]
     note: "The Bagnold closure does not fit our MD flux curve (bagnold.json: fit chi2/dof), so its U(rho_o) inherits that misfit; docs/bagnold.md."
-  - quantity: "Bagnold continuum, Eq. (7), fitted to our j(rho): U(rho_o = 22.5)"
+  - quantity: "Bagnold continuum, Eq. (7), fitted to our j(rho): U(rho_o = ${paper.waves.wave_velocity.value.3.0})"
     source: paper_figures/bagnold.json
-    value: U_table.p_max_free.[rho0=22.5].U
-    error: U_table.p_max_free.[rho0=22.5].U_err_scaled
+    value: U_table.p_max_free.[rho0=${paper.waves.wave_velocity.value.3.0}].U
+    error: U_table.p_max_free.[rho0=${paper.waves.wave_velocity.value.3.0}].U_err_scaled
     error_kind: "fit error scaled by sqrt(chi2/dof)"
-    paper_value: 113.0
-    paper_error: 4.0
-    paper_quote: "(22.5, 113.0 \u00b1 4.0)"
-    paper_where: "paragraph after Eq. (3) (MD); the paper gives Eq. (7) but no continuum numbers"
+    paper_value: ${paper.waves.wave_velocity.value.3.1}
+    paper_error: ${paper.waves.wave_velocity.value.3.2}
+    paper_quote: ${paper.waves.wave_velocity.quote}
+    paper_where: "${paper.waves.wave_velocity.where} (MD); the paper gives Eq. (7) but no continuum numbers"
     config_keys: [closure.p_max]
     note: "The Bagnold closure does not fit our MD flux curve (bagnold.json: fit chi2/dof), so its U(rho_o) inherits that misfit; docs/bagnold.md."
 
 figures:
   - name: "Fig. 1"
     file: paper_figures/fig1_fields.png
-    paper: "Time evolution of (a) density and (b) velocity fields; tube W = 1, L = 15, rho_o = 25, fields every 5 ms in 15 regions."
+    paper: "Time evolution of (a) density and (b) velocity fields; tube W = ${paper.md.width.value} cm, L = ${paper.md.length.value} cm, rho_o = ${paper.md.rho0.value} cm^-2, fields every ${paper.fields.sample_interval.value} s in ${paper.fields.n_regions.value} regions."
   - name: "Fig. 2"
     file: paper_figures/fig2_flux_density.png
-    paper: "Local flux as a function of local particle density (W = 1, L = 15, time average); parabolic, as in traffic flow."
+    paper: "Local flux as a function of local particle density (W = ${paper.md.width.value} cm, L = ${paper.md.length.value} cm, time average); parabolic, as in traffic flow."
   - name: "Fig. 3"
     file: paper_figures/fig3_interfaces.png
-    paper: "Evolution of interacting kinetic waves: (a) 400 interfaces, densities in [0.3R, 0.8R]; (b) when only 33 interfaces remain."
+    paper: "Evolution of interacting kinetic waves: (a) ${paper.interfaces.fig3_n0.value} interfaces, densities in [${paper.interfaces.rho_min.value}R, ${paper.interfaces.rho_max.value}R]; (b) when only ${paper.interfaces.fig3_remaining.value} interfaces remain (beside it, ours)."
   - name: "Fig. 4"
     file: paper_figures/fig4_contrast.png
-    paper: "Contrast M(t) against t: average of 10 runs with N(0) = 10,000, densities in [0.3, 0.8]; linear at early times, constant late; dashed: analytic short-time result."
+    paper: "Contrast M(t) against t: average of ${paper.interfaces.fig4_runs.value} runs with N(0) = ${paper.interfaces.fig4_n0.value}, densities in [${paper.interfaces.rho_min.value}, ${paper.interfaces.rho_max.value}]; linear at early times, constant late; dashed: analytic short-time result."
   - name: "Wave velocities U(rho_o) against dj/drho"
     file: paper_figures/wave_velocity.png
     paper: "Not a figure in the paper: its four values (rho_o, U) are in the text after Eq. (3)."
@@ -224,7 +228,7 @@ figures:
     paper: "Beyond the paper (docs/wave_sensitivity.md)."
   - name: "MD speed against error"
     file: paper_figures/md_speed_vs_error.png
-    paper: "Beyond the paper: the paper used Gear-5 at dt = 5e-5 without an error estimate."
+    paper: "Beyond the paper: the paper used Gear-5 at dt = ${paper.md.dt.value} s without an error estimate."
 
 accuracy:
   note: >-

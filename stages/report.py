@@ -10,26 +10,21 @@ from __future__ import annotations
 from dataclasses import asdict
 from pathlib import Path
 
-import hydra
 from omegaconf import DictConfig, OmegaConf
 
-from kinwave.io import safe_write
-from kinwave.pipeline import report, stage_wrapper
+from kinwave.pipeline import report
+from kinwave.pipeline.stage_wrapper import Outputs, project_root, stage
 
 
-@hydra.main(config_path="../conf", config_name="report", version_base="1.3")
-def main(cfg: DictConfig) -> None:
-    root, out = stage_wrapper.project_root(), Path(cfg.figures_dir)
-    specs = OmegaConf.to_container(cfg.rows, resolve=True)
-    rows = [report.build_row(spec, root, float(cfg.agreement_sigma)) for spec in specs]  # type: ignore[union-attr]
+@stage("report")
+def main(cfg: DictConfig, out: Outputs) -> None:
+    root, figs = project_root(), Path(cfg.figures_dir)
+    rows = [report.build_row(spec, root, float(cfg.agreement_sigma))
+            for spec in OmegaConf.to_container(cfg.rows, resolve=True)]  # type: ignore[union-attr]
     figures = [report.build_figure(spec, root) for spec in OmegaConf.to_container(cfg.figures, resolve=True)]  # type: ignore[union-attr]
-    paths = [
-        safe_write.write_text(out / "REPORT.md", report.markdown(cfg.title, cfg.intro, rows, figures, out)),
-        safe_write.write_text(out / "REPORT.html", report.html_page(cfg.title, cfg.intro, rows, figures)),
-        safe_write.write_json(out / "REPORT.json", {"agreement_sigma": cfg.agreement_sigma,
-                                                "rows": [asdict(r) for r in rows]}),
-    ]
-    stage_wrapper.register_all(paths, stage="report", cfg=cfg, seed=cfg.seed)
+    out.text(figs / "REPORT.md", report.markdown(cfg.title, cfg.intro, rows, figures, figs))
+    out.text(figs / "REPORT.html", report.html_page(cfg.title, cfg.intro, rows, figures))
+    out.json(figs / "REPORT.json", {"agreement_sigma": cfg.agreement_sigma, "rows": [asdict(r) for r in rows]})
 
 
 if __name__ == "__main__":

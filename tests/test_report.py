@@ -23,6 +23,7 @@ import pytest  # noqa: E402
 from hypothesis import given  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 from omegaconf import OmegaConf  # noqa: E402
+from stage_config import stage_config  # noqa: E402
 
 from kinwave.io import catalog
 from kinwave.pipeline import report  # noqa: E402
@@ -191,7 +192,7 @@ def _synthetic_outputs(root: Path, rows: list[dict], figures: list[dict], sigma_
 
 
 def test_report_stage_on_synthetic_outputs_of_every_declared_row(tmp_path):
-    conf = OmegaConf.to_container(OmegaConf.load(ROOT / "conf" / "report.yaml"))
+    conf = OmegaConf.to_container(stage_config("report"))
     rows, figures = conf["rows"], conf["figures"]
     expected = _synthetic_outputs(tmp_path, rows, figures, conf["agreement_sigma"])
     for name in ("stages", "conf"):
