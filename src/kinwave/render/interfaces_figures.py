@@ -38,7 +38,7 @@ def contrast_figure(few: dict[str, Any], many: dict[str, Any]) -> Figure:
     a, b = fig.subplots(1, 2)
     a.plot(few["t"], few["mean"], "k-", lw=1.2, label=f"simulation, mean of {few['runs']} runs")
     a.plot(few["t"], few["theory"], "k--", lw=1.0, label="first-generation collapses (analytic)")
-    a.plot(few["t"], few["tangent"], "k:", lw=1.0, label=r"exact initial slope (R J$_0$/(R L))")
+    a.plot(few["t"], few["tangent"], "k:", lw=1.0, label=r"exact initial slope (units of J$_0$/L)")
     a.set_ylim(0, 1.15 * np.max(few["mean"]))
     a.set_xlim(0, few["t"][-1])
     a.set_xlabel(r"time t (units of R L / J$_0$)")
