@@ -152,8 +152,14 @@ class Outputs:
         safe_write.write_text(self.path(final), text)
         return Path(final)
 
-    def figure(self, final: str | os.PathLike[str], fig: Any, dpi: int = 150) -> Path:
-        """A matplotlib Figure as PNG at ``dpi`` (and closed)."""
+    def figure(self, final: str | os.PathLike[str], fig: Any, dpi: int = 150,
+               formats: tuple[str, ...] = ()) -> Path:
+        """A matplotlib Figure as PNG at ``dpi`` (and closed), and beside it in each vector format of
+        ``formats`` (e.g. ``("pdf",)``: ``final`` with that suffix; no creation date, so the same
+        figure gives the same bytes)."""
+        for fmt in formats:
+            fig.savefig(self.path(Path(final).with_suffix(f".{fmt}")), format=fmt,
+                        metadata={"CreationDate": None} if fmt == "pdf" else None)
         safe_write.save_figure(fig, self.path(final), dpi=dpi)
         return Path(final)
 
