@@ -18,7 +18,7 @@ extremum:                       # minimum of the measured curve without the para
   half_width: 3.0               # cm^-2 around the lowest point
   min_samples: 50
 blocking_check: [5, 10, 20, 40] # batch counts for the plateau check of the long-window error
-paper_extremum_rho: ${paper.waves.U_zero_rho.value}   # where the paper's U(rho0) = dj/drho vanishes
+
 accuracy:
   note: >-
     Statistical: the long window's error bars come from batch means over n_blocks blocks (their own

@@ -22,8 +22,9 @@ from kinwave.render import interfaces_figures
 def main(cfg: DictConfig, out: Outputs) -> None:
     res = ensemble.study(OmegaConf.to_container(cfg, resolve=True), cfg.paper.interfaces)
     figs = Path(cfg.figures_dir)
-    out.figure(figs / "fig3_interfaces.png", interfaces_figures.density_strips(res.strips, length=cfg.length, r=cfg.r))
-    out.figure(figs / "fig4_contrast.png", interfaces_figures.contrast_figure(res.few, res.many))
+    out.figure(figs / "fig3_interfaces.png", interfaces_figures.density_strips(res.strips, length=cfg.length, r=cfg.r),
+               formats=("pdf",))
+    out.figure(figs / "fig4_contrast.png", interfaces_figures.contrast_figure(res.few, res.many), formats=("pdf",))
     out.figure(figs / "interfaces_speed_vs_error.png", interfaces_figures.speed_vs_error(
         res.marching, cost_key="seconds", cost_label=f"wall time of one run, s (median of {cfg.march.repeats})"))
     out.json(figs / "interfaces.json", res.summary)
