@@ -60,13 +60,13 @@ stability:
   n_p: 160                # p0 grid of the diagram (packing fractions between p_lo and 0.995 p_max)
   p_lo: 0.005
   n_k: 120                # k grid, log-spaced from 2 pi / (10 L) to 2 pi / D (a grain diameter)
-  k_dispersion_rho0: [10.0, 15.0, 22.5, 25.0]  # densities whose w(k) is drawn
+  k_dispersion_rho0: ['${sweep.rho0.0}', '${sweep.rho0.1}', '${sweep.rho0.3}', '${sweep.rho0.4}']  # w(k) drawn at these sweep densities
   # the pressure enters only through c = D f_xx / W = (D / tan alpha) A lambda^2 / W: scanning the shear-layer
   # thickness D (paper: "of order of D") by these factors equally scans 1 / tan(alpha)
   shear_layer_factors: [0.5, 1.0, 2.0, 5.0, 10.0]
 
 solver:
-  rho0: 15.0              # particles/cm^2, base state of the convergence study (paper's middle density)
+  rho0: ${sweep.rho0.1}   # particles/cm^2, base state of the convergence study (the sweep's middle density)
   amplitude: 1.0e-6       # perturbation of p: nonlinear corrections to w are O(amplitude^2) ~ 1e-12, far below truncation
   cells: [16, 32, 64, 128, 256, 512]
   t_end: 0.3              # s: several friction relaxation times |v0|/(2g) ~ 0.02 s and ~ 1 radian of phase

@@ -40,7 +40,7 @@ md:                       # the MD scene of Figs. 1-2 (Eqs. (1a)-(1b) and the te
     where: "MD section, paragraph on Fig. 1"
   g:
     value: 981.0          # cm s^-2: the paper names gravity and CGS units but prints no value; standard g
-    quote: "The particles begin to move under the influence of gravity ... (numerical values are given in CGS unit)"
+    quote: "(throughout this paper, numerical values are given in CGS unit). The particles begin to move under the influence of gravity"
     where: "MD section, paragraph after Eqs. (1a)-(1b)"
   integrator:
     value: gear5

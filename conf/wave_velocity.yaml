@@ -2,12 +2,13 @@
 defaults:
   - base/hydra
   - paper@paper              # the paper's numbers (conf/paper.yaml)
+  - sweep@sweep              # the sweep's rho0 grid and seeds (conf/sweep.yaml)
   - md_sweep@md              # the MD scene of the sweep (conf/md_sweep.yaml = conf/md_run.yaml + duration)
   - analysis/fields@fields
   - analysis/steady@steady
   - analysis/waves@waves
   - _self_
-rho0: 22.5                   # cm^-2, one of the sweep's (conf/sweep.yaml; dvc.yaml sets it per job)
+rho0: ${sweep.rho0.3}        # cm^-2, one of the sweep's (dvc.yaml sets it per job)
 seed: 0
 md:
   rho0: ${rho0}
