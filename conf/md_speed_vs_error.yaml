@@ -56,8 +56,8 @@ observables:                # (c)
                             # the verdict, and the large-dt settings hold its lever arm and cost least
                             # (CPU s per simulated s ~ 1/dt). Runs proportional to dt give every setting the
                             # same number of steps (1.2e6, one 30 s run at 2.5e-5), so about equal CPU each
-                            # (x 0.40 in sigma_C at replica_dt = 1.25e-5 would cost ~320 CPU s, past the
-                            # stage's 6 min budget). Not all on the largest dt (the optimum for a straight
+                            # (x 0.40 in sigma_C at replica_dt = 1.25e-5 would double the steps, past the
+                            # stage's budget). Not all on the largest dt (the optimum for a straight
                             # line): every setting keeps weight, so chi2/dof and line_check test the line.
                             # Independent seeds rather than one long run: the runs' scatter checks their
                             # batch-means errors (replica_chi2_dof) and covers any slow mode a single run's
@@ -66,8 +66,8 @@ observables:                # (c)
                             # end of every fit and sigma_stat is its error: from one run (10 batch means)
                             # sigma_stat is uncertain by 1/sqrt(2 x 9) = 24 %, from 4 by 12 %; with a single
                             # reference run (the first design) it came out 0.168 cm/s against 0.214 from all
-                            # 38 runs and its value sat +1.6 sigma off the line. 3 more runs cost ~70 CPU s:
-                            # 41 runs, ~240 CPU s in all against 86 s for one run per setting
+                            # 38 runs and its value sat +1.6 sigma off the line. 3 more runs of the
+                            # reference: 41 runs in all
   settle: 1.0               # s dropped at the start of each run (relaxation to the new dt's steady level)
   n_regions: ${paper.fields.n_regions.value}              # the paper's regions
   sample_interval: ${paper.fields.sample_interval.value}  # s, the paper's 5 ms, rounded to whole steps of each dt
