@@ -23,6 +23,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
 from kinwave.analysis.fields import Fields, bin_fields
@@ -88,7 +89,9 @@ def _plot(path: Path, curves: dict[str, FluxCurve], min_samples: int) -> None:
 
 def main(argv: list[str]) -> int:
     args = _parse(argv)
-    cfg = OmegaConf.load(args.config)
+    # composed as a stage composes it (its defaults list brings the paper's numbers, conf/paper.yaml)
+    with initialize_config_dir(config_dir=str(args.config.resolve().parent), version_base="1.3"):
+        cfg = compose(args.config.stem)
     args.duration = float(cfg.duration if args.duration is None else args.duration)
     tube, grains = Tube(**cfg.tube), Grains(**cfg.grains)
     n_steps = steps_for(args.duration, cfg.dt)
@@ -124,7 +127,8 @@ def main(argv: list[str]) -> int:
     agreement = curve_agreement(curves["kinwave"], curves["lammps"], min_samples=args.min_samples)
     v_k, v_l = velocities["kinwave"], velocities["lammps"]
     result = {
-        "scene": OmegaConf.to_container(cfg, resolve=False) | {"config_file": str(args.config)},
+        "scene": OmegaConf.to_container(OmegaConf.masked_copy(cfg, [k for k in cfg if k not in ("out_dir", "figures_dir")]),
+                                        resolve=True) | {"config_file": str(args.config)},
         "seeds": args.seeds, "duration": args.duration, "averaged_from": t_cut, "n_blocks": n_blocks,
         "engines": out,
         "mean_velocity_z": z_score(v_k[0], v_k[1], v_l[0], v_l[1]),
