@@ -20,7 +20,8 @@ from kinwave.render import interfaces_figures
 
 @stage("interfaces")
 def main(cfg: DictConfig, out: Outputs) -> None:
-    res = ensemble.study(OmegaConf.to_container(cfg, resolve=True), cfg.paper.interfaces)
+    conf = OmegaConf.to_container(cfg, resolve=True)
+    res = ensemble.study(conf, conf["paper"]["interfaces"])
     figs = Path(cfg.figures_dir)
     out.figure(figs / "fig3_interfaces.png", interfaces_figures.density_strips(res.strips, length=cfg.length, r=cfg.r),
                formats=("pdf",))
