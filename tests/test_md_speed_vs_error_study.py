@@ -1,0 +1,50 @@
+"""kinwave.studies.md_speed_vs_error.study on a small scene (a 3 cm tube at the paper's W, grains,
+rho0 and dt: N = 75), called directly: what the inputs determine is in the result, the measured
+costs only in the timings, and the recommendation follows from both by the stated rule."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from omegaconf import OmegaConf
+from stage_config import stage_config
+
+from kinwave.md.scene import Scene
+from kinwave.studies import md_speed_vs_error
+
+SMALL = ["scene.tube.length=3.0", "dts.verlet=[5e-5,1e-4]", "dts.gear5=[5e-5]", "observables.duration=1.5",
+         "observables.replica_dt=5e-5", "observables.reference_runs=2", "scene.duration=1.5",
+         "observables.settle=0.5", "observables.min_samples=20", "observables.n_blocks=4", "cost.repeats=1",
+         "cost.duration=0.02", "recommendation.sweep_rho0=[25.0]", "stability.duration=0.1",
+         "trajectory.divergence_duration=0.25", "energy.duration=0.002", "warmup.duration=0.3"]
+
+
+@pytest.fixture(scope="module")
+def small():
+    cfg = stage_config("md_speed_vs_error", SMALL)
+    sc = cfg.scene
+    return md_speed_vs_error.study(Scene.from_config(sc), rho0=sc.rho0, seed=sc.seed, integrator=sc.integrator,
+                                   conf=OmegaConf.to_container(cfg))
+
+
+def test_measured_costs_are_only_in_the_timings(small):
+    result, timings = small
+    assert "cost" not in result and "cost" not in json.dumps(result["recommendation"]["paper_scene"] or {})
+    measured = set(result["trajectory"]) | {"verlet@1.25e-05"}  # every stable setting and the reference
+    assert set(timings["cost"]) == measured
+    assert all(c["cpu_s_per_simulated_s"] > 0 for c in timings["cost"].values())
+
+
+def test_recommendation_is_the_cheapest_accepted_setting(small):
+    result, timings = small
+    basis, rows = result["cost_basis"], result["observables"]["bias"]["settings"]
+    cost = {k: c[basis] for k, c in timings["cost"].items()}
+    accepted = {k: cost[k] for k, r in rows.items() if r["verdict"] == "accepted"}
+    rec = result["recommendation"]["paper_scene"]
+    if accepted:  # every setting here is far below its stability limit, so the margin admits it
+        assert rec["key"] == min(accepted, key=accepted.get) and timings["recommended_cost"] == min(accepted.values())
+    else:
+        assert rec is None and timings["recommended_cost"] is None
+    assert result["recommendation"]["sweep_scenes"] == {}  # the scene's own rho0 is not a second scene
+    assert result["scene"]["N"] == 75 and result["current_config"]["key"] == "verlet@5e-05"
