@@ -37,20 +37,20 @@ def dispersion_figure(branches: Sequence[dict], *, k: np.ndarray) -> Figure:
     a1, a2 = fig.subplots(1, 2)
     for i, b in enumerate(branches):
         col = f"C{i}"
-        a1.semilogx(k, b["kin"].real / k, color=col, label=f"kinetic, $\\rho_0$={b['rho0']:g}")
+        a1.semilogx(k, b["kin"].real / k, color=col, label=f"$\\rho_0$ = {b['rho0']:g} cm$^{{-2}}$")
         a1.semilogx(k, b["rel"].real / k, color=col, ls="--")
         a1.axhline(b["U"], color=col, ls=":", lw=0.8)
-        a2.semilogx(k, b["kin"].imag, color=col, label=f"$\\rho_0$={b['rho0']:g}")
+        a2.semilogx(k, b["kin"].imag, color=col)
         a2.semilogx(k, b["rel"].imag, color=col, ls="--")
     a1.set_xlabel("k (rad cm$^{-1}$)")
     a1.set_ylabel("phase speed Re $\\omega$/k (cm s$^{-1}$)")
-    a1.set_title("solid: kinetic, dashed: relaxation, dotted: Eq. (7)", fontsize=8)
+    for style, name in (("-", "kinetic branch"), ("--", "relaxation branch"), (":", "U of Eq. (7)")):
+        a1.plot([], [], color="0.3", ls=style, label=name)
     a1.legend(fontsize=7)
     a2.set_xlabel("k (rad cm$^{-1}$)")
     a2.set_ylabel("growth rate Im $\\omega$ (s$^{-1}$)")
     a2.axhline(0.0, color="0.6", lw=0.8)
     a2.set_yscale("symlog", linthresh=1.0)
-    a2.legend(fontsize=7)
     return fig
 
 
@@ -65,8 +65,8 @@ def stability_figure(growth: np.ndarray, *, rho: np.ndarray, k: np.ndarray, boun
     mesh = ax.pcolormesh(rho, k, growth.T, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="auto")
     if np.nanmin(growth) < 0.0 < np.nanmax(growth):
         ax.contour(rho, k, growth.T, levels=[0.0], colors="k", linewidths=1.0)
-    for b in boundaries:
-        ax.axvline(b, color="k", ls=":", lw=0.8)
+    for i, b in enumerate(boundaries):
+        ax.axvline(b, color="k", ls=":", lw=0.8, label=None if i else "Whitham boundary, calibrated closure")
     for i, (b, label) in enumerate(other_boundaries):
         ax.axvline(b, color=f"C{i + 2}", ls="--", lw=1.2, label=label)
     ax.axhline(k_tube, color="0.3", ls="--", lw=0.8)
@@ -74,8 +74,7 @@ def stability_figure(growth: np.ndarray, *, rho: np.ndarray, k: np.ndarray, boun
     ax.set_yscale("log")
     ax.set_xlabel(r"$\rho_0$ (particles cm$^{-2}$)")
     ax.set_ylabel("k (rad cm$^{-1}$)")
-    ax.set_title("Im $\\omega$ of kinetic branch (red: unstable); dotted: Whitham boundaries", fontsize=9)
-    fig.colorbar(mesh, ax=ax, label="Im $\\omega$ (s$^{-1}$)")
+    fig.colorbar(mesh, ax=ax, label="Im $\\omega$, kinetic branch (s$^{-1}$; > 0: unstable)")
     ax.legend(fontsize=7, loc="lower right")
     return fig
 
