@@ -33,7 +33,7 @@ def test_study_numbers_against_the_exact_results(reduced):
 
 
 def test_the_papers_numbers_stand_beside_ours(reduced):
-    cfg, res = reduced
+    _, res = reduced
     paper = res.summary["paper"]
     assert paper["n_at_0486"]["value"] == 33 and "33 interfaces" in paper["n_at_0486"]["quote"]
     assert paper["m0"]["value"] == pytest.approx(2 / 3)
