@@ -1,9 +1,11 @@
-# Speed against error of the MD integrators on the paper's scene (issue 6; kinwave.studies.md_speed_vs_error).
+# Speed against error of the MD integrators on the paper's scene (kinwave.studies.md_speed_vs_error.study).
 # The scene (tube, grains, rho0 = 25, seed, init, engine guard, production duration, dt, integrator)
 # is conf/md_run.yaml itself, composed as `scene`, so the verdict on it is about the real config.
 defaults:
   - base/hydra
   - md_run@scene
+  - paper@paper
+  - sweep@sweep
   - _self_
 
 seed: 0                     # the scene's seed is scene.seed; this one only labels the catalogue entry
@@ -54,8 +56,8 @@ observables:                # (c)
                             # the verdict, and the large-dt settings hold its lever arm and cost least
                             # (CPU s per simulated s ~ 1/dt). Runs proportional to dt give every setting the
                             # same number of steps (1.2e6, one 30 s run at 2.5e-5), so about equal CPU each
-                            # (x 0.40 in sigma_C at replica_dt = 1.25e-5 would cost ~320 CPU s, past the
-                            # stage's 6 min budget). Not all on the largest dt (the optimum for a straight
+                            # (x 0.40 in sigma_C at replica_dt = 1.25e-5 would double the steps, past the
+                            # stage's budget). Not all on the largest dt (the optimum for a straight
                             # line): every setting keeps weight, so chi2/dof and line_check test the line.
                             # Independent seeds rather than one long run: the runs' scatter checks their
                             # batch-means errors (replica_chi2_dof) and covers any slow mode a single run's
@@ -64,11 +66,11 @@ observables:                # (c)
                             # end of every fit and sigma_stat is its error: from one run (10 batch means)
                             # sigma_stat is uncertain by 1/sqrt(2 x 9) = 24 %, from 4 by 12 %; with a single
                             # reference run (the first design) it came out 0.168 cm/s against 0.214 from all
-                            # 38 runs and its value sat +1.6 sigma off the line. 3 more runs cost ~70 CPU s:
-                            # 41 runs, ~240 CPU s in all against 86 s for one run per setting
+                            # 38 runs and its value sat +1.6 sigma off the line. 3 more runs of the
+                            # reference: 41 runs in all
   settle: 1.0               # s dropped at the start of each run (relaxation to the new dt's steady level)
-  n_regions: 15             # paper: 15 regions (conf/analysis/fields.yaml)
-  sample_interval: 5.0e-3   # s (paper: every 5 ms; rounded to whole steps of each dt)
+  n_regions: ${paper.fields.n_regions.value}              # the paper's regions
+  sample_interval: ${paper.fields.sample_interval.value}  # s, the paper's 5 ms, rounded to whole steps of each dt
   n_blocks: 10              # batch means of ~2.9 s blocks >> the ~0.4 s coherence time of the pattern
   min_samples: 1000         # densities of the flux curve compared: >= 1000 (time, region) samples per
                             # 30 s run (on average over a setting's runs) in every setting, and present in
@@ -88,13 +90,15 @@ cost:
   duration: 0.25            # s simulated per timed run
   repeats: 5                # median of 5 runs, settings interleaved (A B C .. A B C ..): the machine is shared
   basis: cpu_s_per_simulated_s   # what "cheapest" means: CPU s of this process per simulated s (one core;
-                            # the wall time, also recorded, counts the time other jobs held the core)
+                            # the wall time, also recorded, counts the time other jobs held the core).
+                            # Measured costs vary from run to run: they go to timings_file, not to the
+                            # tracked JSON
 
 recommendation:
   fraction: 0.5             # accepted: |bias| + 2 sigma_bias < 0.5 x the statistical error of the
                             # scene's production run, for the mean velocity and every compared j(rho)
   stability_margin: 1.5     # other scenes: recommended dt <= their largest stable dt / 1.5
-  sweep_rho0: [10.0, 15.0, 18.7, 22.5]   # the other scenes (dvc.yaml md_sweep matrix; conf/md_sweep.yaml)
+  sweep_rho0: ${sweep.rho0}   # the scenes of the sweep (conf/sweep.yaml); the paper scene's own rho0 is skipped
 
 accuracy:
   note: >-
@@ -105,4 +109,3 @@ accuracy:
     1.4 sigma_stat), so each observable is fitted over all settings as O_0 + C dt^p (p = bias_order
     = 1, see there), each setting weighted by its own pooled error, and a setting passes when its
     fitted |bias| + 2 sigma is below `fraction` sigma_stat.
-  wall_time: about 4.5 min on the shared 2-core machine (observables ~85 % of it)

@@ -1,6 +1,7 @@
-# The wave-velocity sweep of the paper (paragraph after Eq. (3): "we measure the wave velocities for
-# several values of rho_o (keeping all other parameters fixed as above)"): the four densities the
-# paper quotes U for, plus the Fig. 1 scene's 25, in particles per cm^2; each with these MD seeds.
-# Read once: by dvc.yaml (`vars:`, the md_sweep and wave_velocity matrices) and by the stage configs.
-rho0: [10.0, 15.0, 18.7, 22.5, 25.0]
-seeds: [0, 1, 2, 3]
+# The MD sweep over the initial density, once: the paper's four rho0 of the wave velocities
+# (paper.waves.wave_velocity, paragraph after Eq. (3)) and the Fig. 1 scene's rho0 = 25, each run
+# with every seed below. Plain numbers (no interpolation): dvc.yaml reads this file through `vars:`
+# for its md_sweep / wave_velocity matrix, and the stage configs compose it as the node `sweep`
+# (defaults: `- sweep@sweep`). tests/test_paper_config.py checks the grid against conf/paper.yaml.
+rho0: [10.0, 15.0, 18.7, 22.5, 25.0]   # cm^-2
+seeds: [0, 1, 2, 3]                    # independent initial states per rho0 (kinwave.md.init)

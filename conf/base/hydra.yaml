@@ -20,3 +20,6 @@ hydra:
 # can rewrite (DVC resolves every interpolation of the file it edits, and cannot resolve Hydra's).
 out_dir: data/runs/${hydra:job.name}/${kw_run_name:${hydra:job.override_dirname}}
 figures_dir: ${out_dir}
+# Where a stage that measures run-dependent values (wall times of its speed-against-error study)
+# writes them: untracked by git and DVC, per stage and job.
+timings_file: .kinwave/timings/${hydra:job.name}/${kw_run_name:${hydra:job.override_dirname}}/timings.json
