@@ -8,11 +8,11 @@ defaults:
 seed: 0  # no random draws in this stage; kept for the catalogue's provenance record
 
 physics:                  # the paper's MD scene (conf/paper.yaml), CGS
-  g: ${paper.md.g.value}                # cm/s^2, gravitational acceleration
-  W: ${paper.md.width.value}            # cm, tube width of Figs. 1-2
-  particle_radius: ${paper.md.radius.value}   # cm; D = 2a and rho_B = 1/(pi a^2) follow
-  shear_layer_in_diameters: ${paper.continuum.shear_layer_in_diameters.value}   # D = this * 2a
-  tube_length: ${paper.md.length.value} # cm, L of the MD tube, the longest wavelength the MD can hold
+  g: ref:paper.md.g.value                # cm/s^2, gravitational acceleration
+  W: ref:paper.md.width.value            # cm, tube width of Figs. 1-2
+  particle_radius: ref:paper.md.radius.value   # cm; D = 2a and rho_B = 1/(pi a^2) follow
+  shear_layer_in_diameters: ref:paper.continuum.shear_layer_in_diameters.value   # D = this * 2a
+  tube_length: ref:paper.md.length.value # cm, L of the MD tube, the longest wavelength the MD can hold
 
 closure:
   # p_max: random close packing of equal discs, 0.82-0.86 (e.g. Berryman, Phys. Rev. A 27, 1053 (1983):
@@ -44,9 +44,9 @@ fit:
   # Freeing p_max must lower chi2 by more than 3.84 (likelihood-ratio test, 1 extra parameter, 95 %)
   delta_chi2: 3.84
 
-paper_wave_velocity: ${paper.waves.wave_velocity.value}   # (rho0, U, U_err) the paper measured, cm/s
-paper_U_zero_rho: ${paper.waves.U_zero_rho.value}         # where the paper's U(rho0) changes sign
-md_wave_densities: ${sweep.rho0}   # densities at which the MD shows travelling density waves: the sweep's
+paper_wave_velocity: ref:paper.waves.wave_velocity.value   # (rho0, U, U_err) the paper measured, cm/s
+paper_U_zero_rho: ref:paper.waves.U_zero_rho.value         # where the paper's U(rho0) changes sign
+md_wave_densities: ref:sweep.rho0   # densities at which the MD shows travelling density waves: the sweep's
 
 sensitivity:
   p_max: [0.82, 0.84, 0.86, 0.9069]
@@ -60,13 +60,13 @@ stability:
   n_p: 160                # p0 grid of the diagram (packing fractions between p_lo and 0.995 p_max)
   p_lo: 0.005
   n_k: 120                # k grid, log-spaced from 2 pi / (10 L) to 2 pi / D (a grain diameter)
-  k_dispersion_rho0: ['${sweep.rho0.0}', '${sweep.rho0.1}', '${sweep.rho0.3}', '${sweep.rho0.4}']  # w(k) drawn at these sweep densities
+  k_dispersion_rho0: [ref:sweep.rho0.0, ref:sweep.rho0.1, ref:sweep.rho0.3, ref:sweep.rho0.4]  # w(k) drawn at these sweep densities
   # the pressure enters only through c = D f_xx / W = (D / tan alpha) A lambda^2 / W: scanning the shear-layer
   # thickness D (paper: "of order of D") by these factors equally scans 1 / tan(alpha)
   shear_layer_factors: [0.5, 1.0, 2.0, 5.0, 10.0]
 
 solver:
-  rho0: ${sweep.rho0.1}   # particles/cm^2, base state of the convergence study (the sweep's middle density)
+  rho0: ref:sweep.rho0.1   # particles/cm^2, base state of the convergence study (the sweep's middle density)
   amplitude: 1.0e-6       # perturbation of p: nonlinear corrections to w are O(amplitude^2) ~ 1e-12, far below truncation
   cells: [16, 32, 64, 128, 256, 512]
   t_end: 0.3              # s: several friction relaxation times |v0|/(2g) ~ 0.02 s and ~ 1 radian of phase

@@ -12,7 +12,7 @@ flux:
   n_blocks: 20                  # batch means over the long window (blocks of >= 1 s >> correlation time)
   min_samples: 50               # points behind fewer (region, time) samples are drawn hollow / not fitted
 paper_window:
-  iterations: ${paper.fields.flux_iterations.value}   # the paper's averaging window, in MD steps
+  iterations: ref:paper.fields.flux_iterations.value   # the paper's averaging window, in MD steps
   n_blocks: 10                  # 0.5 s / 10 = 50 ms blocks: the error of this short window is only indicative
 extremum:                       # minimum of the measured curve without the parabola (local quadratic)
   half_width: 3.0               # cm^-2 around the lowest point

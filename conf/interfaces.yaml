@@ -9,19 +9,19 @@ defaults:
   - _self_
 
 seed: 0
-length: ${paper.interfaces.length.value}     # L
-j0: ${paper.interfaces.j0.value}             # J0, a quarter of the maximum flux
-r: ${paper.interfaces.r.value}               # R, the density at which no flow occurs
-rho_min: ${paper.interfaces.rho_min.value}   # densities drawn from [rho_min, rho_max] (rho0 = 0.55 R, W = 0.25 R)
-rho_max: ${paper.interfaces.rho_max.value}
-n0: ${paper.interfaces.fig4_n0.value}        # Fig 4's N0
+length: ref:paper.interfaces.length.value     # L
+j0: ref:paper.interfaces.j0.value             # J0, a quarter of the maximum flux
+r: ref:paper.interfaces.r.value               # R, the density at which no flow occurs
+rho_min: ref:paper.interfaces.rho_min.value   # densities drawn from [rho_min, rho_max] (rho0 = 0.55 R, W = 0.25 R)
+rho_max: ref:paper.interfaces.rho_max.value
+n0: ref:paper.interfaces.fig4_n0.value        # Fig 4's N0
 
 fig3:
-  n0: ${paper.interfaces.fig3_n0.value}      # Fig 3's N0
-  t: ${paper.interfaces.fig3_t.value}        # Fig 3(b)'s time
+  n0: ref:paper.interfaces.fig3_n0.value      # Fig 3's N0
+  t: ref:paper.interfaces.fig3_t.value        # Fig 3(b)'s time
 
 contrast:
-  runs_paper: ${paper.interfaces.fig4_runs.value}   # Fig 4 panel (a): as many runs as the paper averaged
+  runs_paper: ref:paper.interfaces.fig4_runs.value   # Fig 4 panel (a): as many runs as the paper averaged
   t_max_linear: 0.02 # panel (a) time axis [R L / J0]: ~4 crossover times at N0 = 10^4
   n_linear: 101
   runs_many: 200     # panel (b): s.e. of the mean of M(t) - M(0) is 1.8% of it at t = 1e-5, <1% from 5e-5 on (measured)
@@ -41,8 +41,8 @@ late:
   times: [0.1, 0.5, 2.0]  # reported too: M keeps creeping towards 2W as N(t) falls
 
 count:              # N(t) of Fig 3's run (the paper's one run: paper.interfaces.fig3_remaining)
-  n0: ${fig3.n0}
-  t: ${fig3.t}
+  n0: ref:fig3.n0
+  t: ref:fig3.t
   seeds: 1000        # N(t) has sd ~3.6: the mean's s.e. ~0.1 with 1000 seeds
 
 march:

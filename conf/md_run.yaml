@@ -6,26 +6,26 @@ defaults:
   - _self_                   # (relative, so they resolve also where this file is a node, e.g. `scene`)
 
 seed: 0                    # seeds the initial lattice vacancies, jitter and velocities
-rho0: ${.paper.md.rho0.value}   # initial uniform density, particles per cm^2 (the paper's Figs 1-2)
+rho0: ref:paper.md.rho0.value   # initial uniform density, particles per cm^2 (the paper's Figs 1-2)
 duration: 30.0             # simulated time, s (see accuracy: below)
-sample_interval: ${.paper.fields.sample_interval.value}   # s between stored frames (the paper's 5 ms)
-dt: ${.paper.md.dt.value}   # time step, s (the paper's)
+sample_interval: ref:paper.fields.sample_interval.value   # s between stored frames (the paper's 5 ms)
+dt: ref:paper.md.dt.value   # time step, s (the paper's)
 integrator: verlet         # verlet | gear5 (the paper's fifth-order predictor-corrector, paper.md.integrator)
 
 tube:
-  width: ${..paper.md.width.value}       # W, cm
-  length: ${..paper.md.length.value}     # L, cm, periodic
-  gravity: ${..paper.md.g.value}         # g, cm s^-2, along -y
+  width: ref:paper.md.width.value       # W, cm
+  length: ref:paper.md.length.value     # L, cm, periodic
+  gravity: ref:paper.md.g.value         # g, cm s^-2, along -y
 grains:
-  radius: ${..paper.md.radius.value}     # a, cm
+  radius: ref:paper.md.radius.value     # a, cm
   # m, g: not in the paper; a disc of unit areal density, pi a^2 x 1 g cm^-2 = 0.0314159 g. With
   # k_n and gamma_n below it gives restitution 0.64 / 0.76 disc-disc and 0.55 / 0.69 disc-wall
   # at 10 / 100 cm/s, contacts of 1.0-1.6 ms (disc-disc) and 1.3-2.2 ms (disc-wall), i.e. 20-44
   # steps of dt (`python -m kinwave.md.collision`, docs/md.md).
   mass: 0.031415926535897934
-  k_n: ${..paper.md.k_n.value}           # Eq. (1a), dyn cm^-3/2
-  gamma_n: ${..paper.md.gamma_n.value}   # Eq. (1a), s^-1
-  gamma_s: ${..paper.md.gamma_s.value}   # Eq. (1b), s^-1
+  k_n: ref:paper.md.k_n.value           # Eq. (1a), dyn cm^-3/2
+  gamma_n: ref:paper.md.gamma_n.value   # Eq. (1a), s^-1
+  gamma_s: ref:paper.md.gamma_s.value   # Eq. (1b), s^-1
 
 init:
   velocity_scale: 5.0      # cm/s, std of each initial velocity component (zero net momentum);
@@ -50,4 +50,4 @@ accuracy:
   # t = 0.2-0.3 s and is inside the +-2 sd band of its steady 0.1 s block means (-13.7 +- 2.3 cm/s)
   # from t = 0.4 s on (seed 0, a 60 s run, docs/md.md): 30 s leaves > 29 s = 5800 frames of steady
   # state, the steady mean velocity to +-0.2 cm/s (batch means of 5 s).
-  duration_s: ${duration}
+  duration_s: ref:duration

@@ -11,8 +11,6 @@ defaults:
 seed: 0                     # the scene's seed is scene.seed; this one only labels the catalogue entry
 scene:
   progress: false
-  accuracy:
-    duration_s: ${scene.duration}   # md_run.yaml's absolute ${duration} re-pointed inside the node
 
 integrators: [verlet, gear5]
 # Time steps tried, s: multiples of 2.5e-5 (so every one is a whole multiple of the references
@@ -69,8 +67,8 @@ observables:                # (c)
                             # 38 runs and its value sat +1.6 sigma off the line. 3 more runs of the
                             # reference: 41 runs in all
   settle: 1.0               # s dropped at the start of each run (relaxation to the new dt's steady level)
-  n_regions: ${paper.fields.n_regions.value}              # the paper's regions
-  sample_interval: ${paper.fields.sample_interval.value}  # s, the paper's 5 ms, rounded to whole steps of each dt
+  n_regions: ref:paper.fields.n_regions.value              # the paper's regions
+  sample_interval: ref:paper.fields.sample_interval.value  # s, the paper's 5 ms, rounded to whole steps of each dt
   n_blocks: 10              # batch means of ~2.9 s blocks >> the ~0.4 s coherence time of the pattern
   min_samples: 1000         # densities of the flux curve compared: >= 1000 (time, region) samples per
                             # 30 s run (on average over a setting's runs) in every setting, and present in
@@ -98,7 +96,7 @@ recommendation:
   fraction: 0.5             # accepted: |bias| + 2 sigma_bias < 0.5 x the statistical error of the
                             # scene's production run, for the mean velocity and every compared j(rho)
   stability_margin: 1.5     # other scenes: recommended dt <= their largest stable dt / 1.5
-  sweep_rho0: ${sweep.rho0}   # the scenes of the sweep (conf/sweep.yaml); the paper scene's own rho0 is skipped
+  sweep_rho0: ref:sweep.rho0   # the scenes of the sweep (conf/sweep.yaml); the paper scene's own rho0 is skipped
 
 accuracy:
   note: >-

@@ -14,7 +14,7 @@ inputs:
   md_speed_vs_error: paper_figures/md_speed_vs_error.json
 # Beyond the report's rows: measured against a closed form of ours rather than a number of the paper.
 extra:
-  - source: ${inputs.interfaces}   # initial slope of M(t) against (J0 W^2/(R^2 L))(4 N0 + 2)/45
+  - source: ref:inputs.interfaces   # initial slope of M(t) against (J0 W^2/(R^2 L))(4 N0 + 2)/45
     value: slope
     error: slope_sem
     reference: slope_theory

@@ -3,7 +3,7 @@
 # (/work/shared/paper/lee-leibig-1994-density-waves.tex). Each entry: value (CGS, as the paper:
 # "throughout this paper, numerical values are given in CGS unit"), the paper's words (its TeX
 # written as plain text), and where they stand. Stage configs compose this file as the node `paper` (defaults: `- paper@paper`) and
-# read a value by interpolation, e.g. `dt: ${paper.md.dt.value}`; nothing else types these numbers.
+# read a value by reference, e.g. `dt: ref:paper.md.dt.value` (kinwave.pipeline.config_refs); nothing else types these numbers.
 
 md:                       # the MD scene of Figs. 1-2 (Eqs. (1a)-(1b) and the text after them)
   radius:

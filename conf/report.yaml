@@ -24,22 +24,22 @@ title: "Replication report: Lee & Leibig, Density waves in granular flow (1994)"
 intro: >-
   Each row: the paper's value as the paper states it, ours with its error, and the verdict: the
   difference in units of the combined error sigma = sqrt(err_ours^2 + err_paper^2), "agrees" when
-  it is at most ${agreement_sigma} sigma, else "differs". Every number of ours is read from the stage output named in its row;
+  it is at most {ref:agreement_sigma} sigma, else "differs". Every number of ours is read from the stage output named in its row;
   the catalogue id (kinwave catalog show ID) gives the full config, seed and commit it came from.
 # ~95 % two-sided for Gaussian errors: a true agreement is called "differs" 1 time in 20
 agreement_sigma: 2.0
 
 rows:
-  - quantity: "Contrast at t = 0, M(0)/W (N0 = 10^4, densities in [${paper.interfaces.rho_min.value}, ${paper.interfaces.rho_max.value}])"
+  - quantity: "Contrast at t = 0, M(0)/W (N0 = 10^4, densities in [{ref:paper.interfaces.rho_min.value}, {ref:paper.interfaces.rho_max.value}])"
     source: paper_figures/interfaces.json
     value: m0
     error: m0_sem
     error_kind: s.e. of the mean over runs
     divide_by: model.w
-    paper_value: ${paper.interfaces.m0_over_w.value}
+    paper_value: ref:paper.interfaces.m0_over_w.value
     paper_error: null                  # exact (analytic)
-    paper_quote: ${paper.interfaces.m0_over_w.quote}
-    paper_where: ${paper.interfaces.m0_over_w.where}
+    paper_quote: ref:paper.interfaces.m0_over_w.quote
+    paper_where: ref:paper.interfaces.m0_over_w.where
     config_keys: [n0, contrast.runs_many, seed]
     note: ""
   - quantity: "Late-time contrast M(t)/W at t = 0.5 R L/J0"
@@ -47,11 +47,11 @@ rows:
     value: m_late_over_w
     error: m_late_over_w_sem
     error_kind: s.e. of the mean over runs
-    paper_value: ${paper.interfaces.m_late_over_w.value}
+    paper_value: ref:paper.interfaces.m_late_over_w.value
     paper_error: null                  # the paper writes "approximately", no error bar
     paper_precision: 0.5             # quoted as an approximate whole number: half a unit of its last digit
-    paper_quote: ${paper.interfaces.m_late_over_w.quote}
-    paper_where: ${paper.interfaces.m_late_over_w.where}
+    paper_quote: ref:paper.interfaces.m_late_over_w.quote
+    paper_where: ref:paper.interfaces.m_late_over_w.where
     config_keys: [n0, contrast.runs_many, late.t]
     note: "The paper's \u2248 has no error bar; ours still rises with t as interfaces keep merging (interfaces.json: m_over_w_at), so the value depends on when 'long times' is read."
   - quantity: "Late-time contrast M(t)/W at t = 2 R L/J0"
@@ -59,22 +59,22 @@ rows:
     value: m_over_w_at.2.mean
     error: m_over_w_at.2.sem
     error_kind: s.e. of the mean over runs
-    paper_value: ${paper.interfaces.m_late_over_w.value}
+    paper_value: ref:paper.interfaces.m_late_over_w.value
     paper_error: null
     paper_precision: 0.5             # quoted as an approximate whole number: half a unit of its last digit
-    paper_quote: ${paper.interfaces.m_late_over_w.quote}
-    paper_where: ${paper.interfaces.m_late_over_w.where}
+    paper_quote: ref:paper.interfaces.m_late_over_w.quote
+    paper_where: ref:paper.interfaces.m_late_over_w.where
     config_keys: [n0, contrast.runs_many]
     note: "As the row above, at a later time. No contrast exceeds 2W, so M/W approaches 2 from below as only the largest contrasts survive."
-  - quantity: "Interfaces left at t = ${paper.interfaces.fig3_t.value} of N0 = ${paper.interfaces.fig3_n0.value} (Fig. 3b)"
+  - quantity: "Interfaces left at t = {ref:paper.interfaces.fig3_t.value} of N0 = {ref:paper.interfaces.fig3_n0.value} (Fig. 3b)"
     source: paper_figures/interfaces.json
     value: n_at_0486.mean
     error: n_at_0486.std
-    error_kind: "s.d. of one run: the paper's ${paper.interfaces.fig3_remaining.value} is one run"
-    paper_value: ${paper.interfaces.fig3_remaining.value}
+    error_kind: "s.d. of one run: the paper's {ref:paper.interfaces.fig3_remaining.value} is one run"
+    paper_value: ref:paper.interfaces.fig3_remaining.value
     paper_error: null
-    paper_quote: ${paper.interfaces.fig3_remaining.quote}
-    paper_where: ${paper.interfaces.fig3_remaining.where}
+    paper_quote: ref:paper.interfaces.fig3_remaining.quote
+    paper_where: ref:paper.interfaces.fig3_remaining.where
     config_keys: [count.n0, count.seeds]
     note: "The paper's count is a single realisation; compare it with the spread of one run, not the s.e. of the mean."
   - quantity: "Density of the flux extremum, rho at max |j| (Fig. 2; long average)"
@@ -82,141 +82,141 @@ rows:
     value: extremum_rho
     error: extremum_rho_err
     error_kind: s.e. from the parabola fit of j(rho)
-    paper_value: ${paper.waves.U_zero_rho.value}
+    paper_value: ref:paper.waves.U_zero_rho.value
     paper_error: null
     paper_precision: 0.5             # quoted as an approximate whole number: half a unit of its last digit
-    paper_quote: ${paper.waves.U_zero_rho.quote}
-    paper_where: ${paper.waves.U_zero_rho.where}
+    paper_quote: ref:paper.waves.U_zero_rho.quote
+    paper_where: ref:paper.waves.U_zero_rho.where
     config_keys: [fields_file]
     note: "The paper's \u2248 15 (from where U changes sign) has no error bar; ours depends on the averaging window, see the next row."
-  - quantity: "Density of the flux extremum (Fig. 2; the paper's ${paper.fields.flux_iterations.value}-iteration window)"
+  - quantity: "Density of the flux extremum (Fig. 2; the paper's {ref:paper.fields.flux_iterations.value}-iteration window)"
     source: paper_figures/flux_density.json
     value: fit_paper_window.extremum_rho
     error: fit_paper_window.extremum_rho_err
     error_kind: s.e. from the parabola fit of j(rho)
-    paper_value: ${paper.waves.U_zero_rho.value}
+    paper_value: ref:paper.waves.U_zero_rho.value
     paper_error: null
     paper_precision: 0.5             # quoted as an approximate whole number: half a unit of its last digit
-    paper_quote: ${paper.waves.U_zero_rho.quote}
-    paper_where: ${paper.waves.U_zero_rho.where}
+    paper_quote: ref:paper.waves.U_zero_rho.quote
+    paper_where: ref:paper.waves.U_zero_rho.where
     config_keys: [fields_file]
-    note: "The same fit as the row above, over the paper's averaging window of ${paper.fields.flux_iterations.value} iterations."
-  - quantity: "Wave velocity U(rho0 = ${paper.waves.wave_velocity.value.0.0}), cm/s"
+    note: "The same fit as the row above, over the paper's averaging window of {ref:paper.fields.flux_iterations.value} iterations."
+  - quantity: "Wave velocity U(rho0 = {ref:paper.waves.wave_velocity.value.0.0}), cm/s"
     source: paper_figures/wave_velocity.csv
     where:
-      rho0: ${paper.waves.wave_velocity.value.0.0}
+      rho0: ref:paper.waves.wave_velocity.value.0.0
     value: U
     error: U_err
-    paper_value: ${paper.waves.wave_velocity.value.0.1}
-    paper_error: ${paper.waves.wave_velocity.value.0.2}
-    paper_quote: ${paper.waves.wave_velocity.quote}
-    paper_where: ${paper.waves.wave_velocity.where}
+    paper_value: ref:paper.waves.wave_velocity.value.0.1
+    paper_error: ref:paper.waves.wave_velocity.value.0.2
+    paper_quote: ref:paper.waves.wave_velocity.quote
+    paper_where: ref:paper.waves.wave_velocity.where
     config_keys: [runs_glob]
     note: "paper_figures/wave_velocity.md sets ours against our own dj/drho (Eq. (3)); the paper does not state the particle mass (conf/md_run.yaml), one input the MD's U depends on."
-  - quantity: "Wave velocity U(rho0 = ${paper.waves.wave_velocity.value.1.0}), cm/s"
+  - quantity: "Wave velocity U(rho0 = {ref:paper.waves.wave_velocity.value.1.0}), cm/s"
     source: paper_figures/wave_velocity.csv
     where:
-      rho0: ${paper.waves.wave_velocity.value.1.0}
+      rho0: ref:paper.waves.wave_velocity.value.1.0
     value: U
     error: U_err
-    paper_value: ${paper.waves.wave_velocity.value.1.1}
-    paper_error: ${paper.waves.wave_velocity.value.1.2}
-    paper_quote: ${paper.waves.wave_velocity.quote}
-    paper_where: ${paper.waves.wave_velocity.where}
+    paper_value: ref:paper.waves.wave_velocity.value.1.1
+    paper_error: ref:paper.waves.wave_velocity.value.1.2
+    paper_quote: ref:paper.waves.wave_velocity.quote
+    paper_where: ref:paper.waves.wave_velocity.where
     config_keys: [runs_glob]
     note: "paper_figures/wave_velocity.md sets ours against our own dj/drho (Eq. (3)); the paper does not state the particle mass (conf/md_run.yaml), one input the MD's U depends on."
-  - quantity: "Wave velocity U(rho0 = ${paper.waves.wave_velocity.value.2.0}), cm/s"
+  - quantity: "Wave velocity U(rho0 = {ref:paper.waves.wave_velocity.value.2.0}), cm/s"
     source: paper_figures/wave_velocity.csv
     where:
-      rho0: ${paper.waves.wave_velocity.value.2.0}
+      rho0: ref:paper.waves.wave_velocity.value.2.0
     value: U
     error: U_err
-    paper_value: ${paper.waves.wave_velocity.value.2.1}
-    paper_error: ${paper.waves.wave_velocity.value.2.2}
-    paper_quote: ${paper.waves.wave_velocity.quote}
-    paper_where: ${paper.waves.wave_velocity.where}
+    paper_value: ref:paper.waves.wave_velocity.value.2.1
+    paper_error: ref:paper.waves.wave_velocity.value.2.2
+    paper_quote: ref:paper.waves.wave_velocity.quote
+    paper_where: ref:paper.waves.wave_velocity.where
     config_keys: [runs_glob]
     note: "paper_figures/wave_velocity.md sets ours against our own dj/drho (Eq. (3)); the paper does not state the particle mass (conf/md_run.yaml), one input the MD's U depends on."
-  - quantity: "Wave velocity U(rho0 = ${paper.waves.wave_velocity.value.3.0}), cm/s"
+  - quantity: "Wave velocity U(rho0 = {ref:paper.waves.wave_velocity.value.3.0}), cm/s"
     source: paper_figures/wave_velocity.csv
     where:
-      rho0: ${paper.waves.wave_velocity.value.3.0}
+      rho0: ref:paper.waves.wave_velocity.value.3.0
     value: U
     error: U_err
-    paper_value: ${paper.waves.wave_velocity.value.3.1}
-    paper_error: ${paper.waves.wave_velocity.value.3.2}
-    paper_quote: ${paper.waves.wave_velocity.quote}
-    paper_where: ${paper.waves.wave_velocity.where}
+    paper_value: ref:paper.waves.wave_velocity.value.3.1
+    paper_error: ref:paper.waves.wave_velocity.value.3.2
+    paper_quote: ref:paper.waves.wave_velocity.quote
+    paper_where: ref:paper.waves.wave_velocity.where
     config_keys: [runs_glob]
     note: "paper_figures/wave_velocity.md sets ours against our own dj/drho (Eq. (3)); the paper does not state the particle mass (conf/md_run.yaml), one input the MD's U depends on."
   - quantity: "Bagnold model (Eqs. (5)-(7)) fitted to our j(rho): density where U = 0"
     source: paper_figures/bagnold.json
     value: U_zero.p_max_free.rho_zero
-    paper_value: ${paper.waves.U_zero_rho.value}
+    paper_value: ref:paper.waves.U_zero_rho.value
     paper_error: null
     paper_precision: 0.5             # quoted as an approximate whole number: half a unit of its last digit
-    paper_quote: ${paper.waves.U_zero_rho.quote}
-    paper_where: "${paper.waves.U_zero_rho.where}; Eq. (7) gives U(p_o)"
+    paper_quote: ref:paper.waves.U_zero_rho.quote
+    paper_where: "{ref:paper.waves.U_zero_rho.where}; Eq. (7) gives U(p_o)"
     config_keys: [closure.p_max, closure.p_max_upper]
     note: "For Bagnold's f_xy ~ lambda^2 the flux extremum sits at p = 4 p_max / 9 (rho <= 12.8 for any p_max up to hexagonal packing), so the continuum cannot put U = 0 at 15; bagnold.json: sensitivity."
-  - quantity: "Bagnold continuum, Eq. (7), fitted to our j(rho): U(rho_o = ${paper.waves.wave_velocity.value.0.0})"
+  - quantity: "Bagnold continuum, Eq. (7), fitted to our j(rho): U(rho_o = {ref:paper.waves.wave_velocity.value.0.0})"
     source: paper_figures/bagnold.json
-    value: U_table.p_max_free.[rho0=${paper.waves.wave_velocity.value.0.0}].U
-    error: U_table.p_max_free.[rho0=${paper.waves.wave_velocity.value.0.0}].U_err_scaled
+    value: U_table.p_max_free.[rho0={ref:paper.waves.wave_velocity.value.0.0}].U
+    error: U_table.p_max_free.[rho0={ref:paper.waves.wave_velocity.value.0.0}].U_err_scaled
     error_kind: "fit error scaled by sqrt(chi2/dof)"
-    paper_value: ${paper.waves.wave_velocity.value.0.1}
-    paper_error: ${paper.waves.wave_velocity.value.0.2}
-    paper_quote: ${paper.waves.wave_velocity.quote}
-    paper_where: "${paper.waves.wave_velocity.where} (MD); the paper gives Eq. (7) but no continuum numbers"
+    paper_value: ref:paper.waves.wave_velocity.value.0.1
+    paper_error: ref:paper.waves.wave_velocity.value.0.2
+    paper_quote: ref:paper.waves.wave_velocity.quote
+    paper_where: "{ref:paper.waves.wave_velocity.where} (MD); the paper gives Eq. (7) but no continuum numbers"
     config_keys: [closure.p_max]
     note: "The Bagnold closure does not fit our MD flux curve (bagnold.json: fit chi2/dof), so its U(rho_o) inherits that misfit; docs/bagnold.md."
-  - quantity: "Bagnold continuum, Eq. (7), fitted to our j(rho): U(rho_o = ${paper.waves.wave_velocity.value.1.0})"
+  - quantity: "Bagnold continuum, Eq. (7), fitted to our j(rho): U(rho_o = {ref:paper.waves.wave_velocity.value.1.0})"
     source: paper_figures/bagnold.json
-    value: U_table.p_max_free.[rho0=${paper.waves.wave_velocity.value.1.0}].U
-    error: U_table.p_max_free.[rho0=${paper.waves.wave_velocity.value.1.0}].U_err_scaled
+    value: U_table.p_max_free.[rho0={ref:paper.waves.wave_velocity.value.1.0}].U
+    error: U_table.p_max_free.[rho0={ref:paper.waves.wave_velocity.value.1.0}].U_err_scaled
     error_kind: "fit error scaled by sqrt(chi2/dof)"
-    paper_value: ${paper.waves.wave_velocity.value.1.1}
-    paper_error: ${paper.waves.wave_velocity.value.1.2}
-    paper_quote: ${paper.waves.wave_velocity.quote}
-    paper_where: "${paper.waves.wave_velocity.where} (MD); the paper gives Eq. (7) but no continuum numbers"
+    paper_value: ref:paper.waves.wave_velocity.value.1.1
+    paper_error: ref:paper.waves.wave_velocity.value.1.2
+    paper_quote: ref:paper.waves.wave_velocity.quote
+    paper_where: "{ref:paper.waves.wave_velocity.where} (MD); the paper gives Eq. (7) but no continuum numbers"
     config_keys: [closure.p_max]
     note: "The Bagnold closure does not fit our MD flux curve (bagnold.json: fit chi2/dof), so its U(rho_o) inherits that misfit; docs/bagnold.md."
-  - quantity: "Bagnold continuum, Eq. (7), fitted to our j(rho): U(rho_o = ${paper.waves.wave_velocity.value.2.0})"
+  - quantity: "Bagnold continuum, Eq. (7), fitted to our j(rho): U(rho_o = {ref:paper.waves.wave_velocity.value.2.0})"
     source: paper_figures/bagnold.json
-    value: U_table.p_max_free.[rho0=${paper.waves.wave_velocity.value.2.0}].U
-    error: U_table.p_max_free.[rho0=${paper.waves.wave_velocity.value.2.0}].U_err_scaled
+    value: U_table.p_max_free.[rho0={ref:paper.waves.wave_velocity.value.2.0}].U
+    error: U_table.p_max_free.[rho0={ref:paper.waves.wave_velocity.value.2.0}].U_err_scaled
     error_kind: "fit error scaled by sqrt(chi2/dof)"
-    paper_value: ${paper.waves.wave_velocity.value.2.1}
-    paper_error: ${paper.waves.wave_velocity.value.2.2}
-    paper_quote: ${paper.waves.wave_velocity.quote}
-    paper_where: "${paper.waves.wave_velocity.where} (MD); the paper gives Eq. (7) but no continuum numbers"
+    paper_value: ref:paper.waves.wave_velocity.value.2.1
+    paper_error: ref:paper.waves.wave_velocity.value.2.2
+    paper_quote: ref:paper.waves.wave_velocity.quote
+    paper_where: "{ref:paper.waves.wave_velocity.where} (MD); the paper gives Eq. (7) but no continuum numbers"
     config_keys: [closure.p_max]
     note: "The Bagnold closure does not fit our MD flux curve (bagnold.json: fit chi2/dof), so its U(rho_o) inherits that misfit; docs/bagnold.md."
-  - quantity: "Bagnold continuum, Eq. (7), fitted to our j(rho): U(rho_o = ${paper.waves.wave_velocity.value.3.0})"
+  - quantity: "Bagnold continuum, Eq. (7), fitted to our j(rho): U(rho_o = {ref:paper.waves.wave_velocity.value.3.0})"
     source: paper_figures/bagnold.json
-    value: U_table.p_max_free.[rho0=${paper.waves.wave_velocity.value.3.0}].U
-    error: U_table.p_max_free.[rho0=${paper.waves.wave_velocity.value.3.0}].U_err_scaled
+    value: U_table.p_max_free.[rho0={ref:paper.waves.wave_velocity.value.3.0}].U
+    error: U_table.p_max_free.[rho0={ref:paper.waves.wave_velocity.value.3.0}].U_err_scaled
     error_kind: "fit error scaled by sqrt(chi2/dof)"
-    paper_value: ${paper.waves.wave_velocity.value.3.1}
-    paper_error: ${paper.waves.wave_velocity.value.3.2}
-    paper_quote: ${paper.waves.wave_velocity.quote}
-    paper_where: "${paper.waves.wave_velocity.where} (MD); the paper gives Eq. (7) but no continuum numbers"
+    paper_value: ref:paper.waves.wave_velocity.value.3.1
+    paper_error: ref:paper.waves.wave_velocity.value.3.2
+    paper_quote: ref:paper.waves.wave_velocity.quote
+    paper_where: "{ref:paper.waves.wave_velocity.where} (MD); the paper gives Eq. (7) but no continuum numbers"
     config_keys: [closure.p_max]
     note: "The Bagnold closure does not fit our MD flux curve (bagnold.json: fit chi2/dof), so its U(rho_o) inherits that misfit; docs/bagnold.md."
 
 figures:
   - name: "Fig. 1"
     file: paper_figures/fig1_fields.png
-    paper: "Time evolution of (a) density and (b) velocity fields; tube W = ${paper.md.width.value} cm, L = ${paper.md.length.value} cm, rho_o = ${paper.md.rho0.value} cm^-2, fields every ${paper.fields.sample_interval.value} s in ${paper.fields.n_regions.value} regions."
+    paper: "Time evolution of (a) density and (b) velocity fields; tube W = {ref:paper.md.width.value} cm, L = {ref:paper.md.length.value} cm, rho_o = {ref:paper.md.rho0.value} cm^-2, fields every {ref:paper.fields.sample_interval.value} s in {ref:paper.fields.n_regions.value} regions."
   - name: "Fig. 2"
     file: paper_figures/fig2_flux_density.png
-    paper: "Local flux as a function of local particle density (W = ${paper.md.width.value} cm, L = ${paper.md.length.value} cm, time average); parabolic, as in traffic flow."
+    paper: "Local flux as a function of local particle density (W = {ref:paper.md.width.value} cm, L = {ref:paper.md.length.value} cm, time average); parabolic, as in traffic flow."
   - name: "Fig. 3"
     file: paper_figures/fig3_interfaces.png
-    paper: "Evolution of interacting kinetic waves: (a) ${paper.interfaces.fig3_n0.value} interfaces, densities in [${paper.interfaces.rho_min.value}R, ${paper.interfaces.rho_max.value}R]; (b) when only ${paper.interfaces.fig3_remaining.value} interfaces remain (beside it, ours)."
+    paper: "Evolution of interacting kinetic waves: (a) {ref:paper.interfaces.fig3_n0.value} interfaces, densities in [{ref:paper.interfaces.rho_min.value}R, {ref:paper.interfaces.rho_max.value}R]; (b) when only {ref:paper.interfaces.fig3_remaining.value} interfaces remain (beside it, ours)."
   - name: "Fig. 4"
     file: paper_figures/fig4_contrast.png
-    paper: "Contrast M(t) against t: average of ${paper.interfaces.fig4_runs.value} runs with N(0) = ${paper.interfaces.fig4_n0.value}, densities in [${paper.interfaces.rho_min.value}, ${paper.interfaces.rho_max.value}]; linear at early times, constant late; dashed: analytic short-time result."
+    paper: "Contrast M(t) against t: average of {ref:paper.interfaces.fig4_runs.value} runs with N(0) = {ref:paper.interfaces.fig4_n0.value}, densities in [{ref:paper.interfaces.rho_min.value}, {ref:paper.interfaces.rho_max.value}]; linear at early times, constant late; dashed: analytic short-time result."
   - name: "Wave velocities U(rho_o) against dj/drho"
     file: paper_figures/wave_velocity.png
     paper: "Not a figure in the paper: its four values (rho_o, U) are in the text after Eq. (3)."
@@ -228,7 +228,7 @@ figures:
     paper: "Beyond the paper (docs/wave_sensitivity.md)."
   - name: "MD speed against error"
     file: paper_figures/md_speed_vs_error.png
-    paper: "Beyond the paper: the paper used Gear-5 at dt = ${paper.md.dt.value} s without an error estimate."
+    paper: "Beyond the paper: the paper used Gear-5 at dt = {ref:paper.md.dt.value} s without an error estimate."
 
 accuracy:
   note: >-

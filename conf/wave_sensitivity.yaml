@@ -12,12 +12,10 @@ defaults:
 seed: 0                      # provenance only; the runs use `seeds` (md.seed / md.rho0 are not used)
 seeds: [0, 1]                # 2 independent runs per (variant, rho0)
 rho0s:                       # cm^-2: the two ends of the paper's sweep, where ours is ~half the paper's
-  - ${paper.waves.wave_velocity.value.0.0}
-  - ${paper.waves.wave_velocity.value.3.0}
+  - ref:paper.waves.wave_velocity.value.0.0
+  - ref:paper.waves.wave_velocity.value.3.0
 md:
   duration: 16.0             # s per run (see accuracy)
-  accuracy:
-    duration_s: ${md.duration}   # md_run.yaml's absolute ${duration} re-pointed inside the md node
 # One change at a time from the baseline (conf/md_run.yaml). mass_factor multiplies
 # grains.mass = pi a^2 x 1 g cm^-2 (the paper gives no mass; it enters only through k_n / m).
 variants:

@@ -8,13 +8,11 @@ defaults:
   - analysis/steady@steady
   - analysis/waves@waves
   - _self_
-rho0: ${sweep.rho0.3}        # cm^-2, one of the sweep's (dvc.yaml sets it per job)
+rho0: ref:sweep.rho0.3        # cm^-2, one of the sweep's (dvc.yaml sets it per job)
 seed: 0
 md:
-  rho0: ${rho0}
-  seed: ${seed}
-  accuracy:
-    duration_s: ${md.duration}   # md_run.yaml's absolute ${duration} re-pointed inside the md node
+  rho0: ref:rho0
+  seed: ref:seed
 trajectory: null             # path of an md_run trajectory of this (rho0, seed); null: run the MD in-process
 max_lag_check: [0.1, 0.2, 0.4, 0.8]  # s; U over the whole steady record for several track lengths (method systematics)
 flux_n_blocks: 10            # batch means for this run's own j(rho) (beyond the paper: one j(rho)?)

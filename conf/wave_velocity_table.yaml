@@ -9,7 +9,7 @@ seed: 0                          # provenance only: no random draws
 # set once, in conf/sweep.yaml; for a Hydra multirun use runs_glob='data/runs/wave_velocity/*/wave.json')
 runs_glob: data/wave_velocity/*/*/wave.json
 flux_density: paper_figures/flux_density.json                # the paper scene's j(rho) and Eq. (7) fit
-paper_wave_velocity: ${paper.waves.wave_velocity.value}   # the paper's (rho0, U, U_err), cm s^-1
+paper_wave_velocity: ref:paper.waves.wave_velocity.value   # the paper's (rho0, U, U_err), cm s^-1
 slope:
   half_width: 3.0                # cm^-2; dj/drho from a quadratic through the points within rho0 +- 3
   min_samples: 50                # points with fewer (region, time) samples are not used

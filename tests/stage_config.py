@@ -10,6 +10,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 import kinwave.pipeline.stage_wrapper  # noqa: F401  (registers the kw_run_name resolver of conf/)
+from kinwave.pipeline import config_refs
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 
@@ -22,4 +23,4 @@ def stage_config(name: str, overrides: list[str] | None = None) -> DictConfig:
         OmegaConf.set_readonly(cfg, False)
         OmegaConf.set_struct(cfg, False)
         cfg.pop("hydra")
-        return OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
+        return OmegaConf.create(config_refs.resolve(OmegaConf.to_container(cfg, resolve=True)))

@@ -43,6 +43,7 @@ from typing import Any, TextIO
 from omegaconf import DictConfig, OmegaConf
 
 from kinwave.io import catalog, provenance, safe_write
+from kinwave.pipeline import config_refs
 
 RECORD_DIR = ".kinwave"
 
@@ -288,7 +289,8 @@ def stage(name: str, config_name: str | None = None) -> Callable[[Callable[[Dict
         conf_dir = Path(sys.modules[fn.__module__].__file__).resolve().parents[1] / "conf"  # type: ignore[arg-type]
 
         def task(cfg: DictConfig) -> None:
-            run_stage(name, fn, cfg)
+            plain = config_refs.resolve(OmegaConf.to_container(cfg, resolve=True))  # type: ignore[arg-type]
+            run_stage(name, fn, OmegaConf.create(plain))
 
         # Hydra names the job (hydra.job.name, the .hydra_runs/ folder) after the task's module.
         task.__module__ = f"stages.{name}"
