@@ -12,14 +12,15 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
-from kinwave.continuum import study
 from kinwave.pipeline.stage_wrapper import Outputs, stage
-from kinwave.render import continuum_figures as cf
-from kinwave.render.continuum_tables import markdown_tables
 
 
 @stage("bagnold")
 def main(cfg: DictConfig, out: Outputs) -> None:
+    from kinwave.continuum import study
+    from kinwave.render import continuum_figures as cf
+    from kinwave.render.continuum_tables import markdown_tables
+
     res = study.run(OmegaConf.to_container(cfg, resolve=True))
     figs, f = Path(cfg.figures_dir), res.figures
     out.figure(figs / "bagnold_wave_speed.png", cf.wave_speed_figure(**f["wave_speed"]))

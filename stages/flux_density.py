@@ -5,13 +5,14 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
-from kinwave.analysis import fields, figure2
 from kinwave.pipeline.stage_wrapper import Outputs, stage
-from kinwave.render import md_figures
 
 
 @stage("flux_density")
 def main(cfg: DictConfig, out: Outputs) -> None:
+    from kinwave.analysis import fields, figure2
+    from kinwave.render import md_figures
+
     result = figure2.measure(fields.load(cfg.fields_file), OmegaConf.to_container(cfg, resolve=True),
                              cfg.paper.waves.U_zero_rho)
     figs = Path(cfg.figures_dir)

@@ -13,13 +13,14 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
-from kinwave.interfaces import ensemble
 from kinwave.pipeline.stage_wrapper import Outputs, provenance_record, stage
-from kinwave.render import interfaces_figures
 
 
 @stage("interfaces")
 def main(cfg: DictConfig, out: Outputs) -> None:
+    from kinwave.interfaces import ensemble
+    from kinwave.render import interfaces_figures
+
     conf = OmegaConf.to_container(cfg, resolve=True)
     res = ensemble.study(conf, conf["paper"]["interfaces"])
     figs = Path(cfg.figures_dir)

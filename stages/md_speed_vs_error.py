@@ -9,14 +9,15 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
-from kinwave.md.scene import Scene
 from kinwave.pipeline.stage_wrapper import Outputs, stage
-from kinwave.render import accuracy_figures
-from kinwave.studies import md_speed_vs_error
 
 
 @stage("md_speed_vs_error")
 def main(cfg: DictConfig, out: Outputs) -> None:
+    from kinwave.md.scene import Scene
+    from kinwave.render import accuracy_figures
+    from kinwave.studies import md_speed_vs_error
+
     sc = cfg.scene
     result, timings = md_speed_vs_error.study(Scene.from_config(sc), rho0=sc.rho0, seed=sc.seed,
                                               integrator=sc.integrator, conf=OmegaConf.to_container(cfg, resolve=True))

@@ -6,7 +6,6 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
-from kinwave.pipeline import plot_data, report
 from kinwave.pipeline.stage_wrapper import Outputs, project_root, stage
 
 
@@ -16,6 +15,8 @@ def _json(path: str) -> dict:
 
 @stage("metrics")
 def main(cfg: DictConfig, out: Outputs) -> None:
+    from kinwave.pipeline import plot_data, report
+
     specs = OmegaConf.to_container(OmegaConf.load(cfg.inputs.report_rows).rows, resolve=True)
     values = report.metrics(specs, _json(cfg.inputs.report)["rows"])  # type: ignore[arg-type]
     values |= report.key_metrics(OmegaConf.to_container(cfg.extra, resolve=True), project_root())  # type: ignore[arg-type]

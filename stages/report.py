@@ -12,12 +12,13 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
-from kinwave.pipeline import report
 from kinwave.pipeline.stage_wrapper import Outputs, project_root, stage
 
 
 @stage("report")
 def main(cfg: DictConfig, out: Outputs) -> None:
+    from kinwave.pipeline import report
+
     root, figs = project_root(), Path(cfg.figures_dir)
     rows = [report.build_row(spec, root, float(cfg.agreement_sigma))
             for spec in OmegaConf.to_container(cfg.rows, resolve=True)]  # type: ignore[union-attr]

@@ -6,14 +6,15 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
-from kinwave.md.scene import Scene
 from kinwave.pipeline.stage_wrapper import Outputs, stage
-from kinwave.render import sensitivity_figures
-from kinwave.studies import wave_sensitivity
 
 
 @stage("wave_sensitivity")
 def main(cfg: DictConfig, out: Outputs) -> None:
+    from kinwave.md.scene import Scene
+    from kinwave.render import sensitivity_figures
+    from kinwave.studies import wave_sensitivity
+
     conf = OmegaConf.to_container(cfg, resolve=True)
     result = wave_sensitivity.study(Scene.from_config(cfg.md), conf, conf["paper"]["waves"]["wave_velocity"]["value"])
     figs = Path(cfg.figures_dir)

@@ -12,13 +12,14 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
-from kinwave.analysis import fields, wave_run
-from kinwave.md.scene import Scene
 from kinwave.pipeline.stage_wrapper import Outputs, provenance_record, stage
 
 
 @stage("wave_velocity")
 def main(cfg: DictConfig, out: Outputs) -> None:
+    from kinwave.analysis import fields, wave_run
+    from kinwave.md.scene import Scene
+
     f = wave_run.run_fields(cfg.trajectory, Scene.from_config(cfg.md), rho0=cfg.md.rho0, seed=cfg.md.seed,
                             integrator=cfg.md.integrator, **cfg.fields)
     out_dir = Path(cfg.out_dir)

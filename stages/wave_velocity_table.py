@@ -6,13 +6,14 @@ from pathlib import Path
 
 from omegaconf import DictConfig
 
-from kinwave.analysis import pooling
 from kinwave.pipeline.stage_wrapper import Outputs, stage
-from kinwave.render import md_figures, md_tables
 
 
 @stage("wave_velocity_table")
 def main(cfg: DictConfig, out: Outputs) -> None:
+    from kinwave.analysis import pooling
+    from kinwave.render import md_figures, md_tables
+
     t = pooling.wave_table(pooling.load_runs(cfg.runs_glob), json.loads(Path(cfg.flux_density).read_text()),
                            cfg.paper_wave_velocity, n_sigma=cfg.agreement_sigma, **cfg.slope)
     figs = Path(cfg.figures_dir)

@@ -8,6 +8,9 @@ A stage is a function of its resolved config and an :class:`Outputs` collector::
         out.json(Path(cfg.figures_dir) / "flux_density.json", curve)
         out.figure(Path(cfg.figures_dir) / "fig2_flux_density.png", md_figures.fig2(curve))
 
+A stage script imports the library inside ``main`` (only the wrapper at its top), so that
+``--help``, which prints the stage's parameters from its config file, answers at once.
+
 What the wrapper guarantees, so that no stage has to:
 
 - every output is written to a temporary file beside its final path and renamed onto it only when
