@@ -67,6 +67,7 @@ observables:                # (c)
                             # 38 runs and its value sat +1.6 sigma off the line. 3 more runs of the
                             # reference: 41 runs in all
   settle: 1.0               # s dropped at the start of each run (relaxation to the new dt's steady level)
+  workers: 2                # processes the independent runs are spread over (the machine's 2 cores); same numbers on 1
   n_regions: ref:paper.fields.n_regions.value              # the paper's regions
   sample_interval: ref:paper.fields.sample_interval.value  # s, the paper's 5 ms, rounded to whole steps of each dt
   n_blocks: 10              # batch means of ~2.9 s blocks >> the ~0.4 s coherence time of the pattern

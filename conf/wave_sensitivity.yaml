@@ -11,6 +11,7 @@ defaults:
   - _self_
 seed: 0                      # provenance only; the runs use `seeds` (md.seed / md.rho0 are not used)
 seeds: [0, 1]                # 2 independent runs per (variant, rho0)
+workers: 2                   # processes the independent runs are spread over (the 2 cores); same numbers on 1
 rho0s:                       # cm^-2: the two ends of the paper's sweep, where ours is ~half the paper's
   - ref:paper.waves.wave_velocity.value.0.0
   - ref:paper.waves.wave_velocity.value.3.0

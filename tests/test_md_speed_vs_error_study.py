@@ -48,3 +48,23 @@ def test_recommendation_is_the_cheapest_accepted_setting(small):
         assert rec is None and timings["recommended_cost"] is None
     assert result["recommendation"]["sweep_scenes"] == {}  # the scene's own rho0 is not a second scene
     assert result["scene"]["N"] == 75 and result["current_config"]["key"] == "verlet@5e-05"
+
+
+def test_observable_runs_give_the_same_numbers_on_one_process_and_two():
+    """The runs are independent (each a pure function of its start and setting): spreading them over
+    two processes changes nothing but the wall time, a blow-up included."""
+    import numpy as np
+
+    from kinwave.md import Grains, Tube, initial_state
+
+    tube, grains = Tube(length=3.0), Grains()
+    states = [initial_state(tube, grains, 20.0, velocity_scale=10.0, rng=np.random.default_rng(s)) for s in (0, 1)]
+    settings = [("verlet", 1e-4), ("gear5", 5e-5), ("gear5", 6e-4)]   # the last one blows up
+    counts = {"verlet@0.0001": 2, "gear5@5e-05": 1, "gear5@0.0006": 2}
+    kw = dict(counts=counts, duration=0.2, settle=0.05, sample_interval=5e-3, n_regions=3, n_blocks=2)
+    one = md_speed_vs_error.observable_runs(states, tube, grains, settings, workers=1, **kw)
+    two = md_speed_vs_error.observable_runs(states, tube, grains, settings, workers=2, **kw)
+    assert one.keys() == two.keys()
+    assert isinstance(one["gear5@0.0006"], str) and one["gear5@0.0006"] == two["gear5@0.0006"]
+    for k in ("verlet@0.0001", "gear5@5e-05"):
+        assert [json.dumps(o.as_dict()) for o in one[k]] == [json.dumps(o.as_dict()) for o in two[k]]

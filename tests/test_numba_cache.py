@@ -35,3 +35,14 @@ def test_importing_kinwave_does_no_work() -> None:
             "print('NUMBA_CACHE_DIR' in os.environ, 'numba' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.split() == ["False", "False"]
+
+
+def test_kernels_are_cached_in_the_project_folder_whatever_the_import_order() -> None:
+    import subprocess
+    import sys
+    code = ("import os; os.environ.pop('NUMBA_CACHE_DIR', None); import numba; "
+            "from kinwave.interfaces import kernel; from kinwave.md import forces; "
+            "print(kernel.run_events._cache._cache_path); print(forces.pair_force._cache._cache_path)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    folder = numba_cache.cache_dir()
+    assert [line.startswith(folder) for line in out.split()] == [True, True], (out, folder)

@@ -1,4 +1,5 @@
-"""Where numba keeps its compiled kernels: imported by every module that compiles one, before numba.
+"""Where numba keeps its compiled kernels: imported by every module that compiles one, before it
+defines a kernel (before or after ``import numba``: a numba imported first is told the folder too).
 
 numba keys a cached kernel on its own file's time stamp only, so an edit to a jitted callee in
 another module (inlined into the cached kernel) would be missed. The folder is therefore named by a
@@ -16,6 +17,7 @@ from __future__ import annotations
 import hashlib
 import os
 import shutil
+import sys
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parent
@@ -57,3 +59,5 @@ def prune(current: str, keep: int = 8) -> None:
 
 
 os.environ.setdefault("NUMBA_CACHE_DIR", cache_dir())
+if "numba" in sys.modules:  # numba came first and has read the environment already: tell its config
+    sys.modules["numba"].core.config.CACHE_DIR = os.environ["NUMBA_CACHE_DIR"]

@@ -28,6 +28,7 @@ at dt = 5e-5 s; the engine offers that (``gear5``) and velocity Verlet (``verlet
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from collections.abc import Callable, Mapping
@@ -47,6 +48,7 @@ from kinwave.md.init import n_particles
 from kinwave.md.params import Grains, Tube
 from kinwave.md.scene import Scene
 from kinwave.md.state import State
+from kinwave.workers import map_in_order
 
 
 # --------------------------------------------------------------------------- (b) energy balance
@@ -407,30 +409,40 @@ def energy_errors(state: State, tube: Tube, grains: Grains, settings: list[Setti
 
 def observable_runs(states: list[State], tube: Tube, grains: Grains, settings: list[Setting], *,
                     counts: dict[str, int], duration: float, settle: float, sample_interval: float,
-                    n_regions: int, n_blocks: int, **engine: float) -> dict[str, list[Observables] | str]:
+                    n_regions: int, n_blocks: int, workers: int = 1,
+                    **engine: float) -> dict[str, list[Observables] | str]:
     """The observables of ``counts[key(s)]`` runs of ``duration`` s of each setting s, run r from
-    ``states[r]`` (the first ``settle`` s of each dropped); a setting one of whose runs blows up
-    gets the guard's message instead."""
-    out: dict[str, list[Observables] | str] = {}
+    ``states[r]`` (the first ``settle`` s of each dropped), on ``workers`` processes; a setting one
+    of whose runs blows up gets the guard's message of its first such run instead."""
+    tasks = []
     for s in settings:
         n = counts[key(s)]
         if n > len(states):
             raise ValueError(f"{key(s)} needs {n} warm states, got {len(states)}")
-        every = max(1, int(round(sample_interval / s[1])))
-        runs: list[Observables] = []
-        for state in states[:n]:
-            try:
-                tr = run(state, tube, grains, dt=s[1], n_steps=_steps(duration, s[1]), integrator=s[0],
-                         sample_every=every, **engine)
-            except BlowUpError as exc:
-                out[key(s)] = f"replica {len(runs)}: {exc}"
-                break
-            use = tr.times - tr.times[0] >= settle - 1e-12
-            runs.append(observables(tr.times[use], tr.positions[use], tr.velocities[use], tube,
-                                    n_regions=n_regions, n_blocks=n_blocks))
-        else:
-            out[key(s)] = runs
+        tasks += [(state, s) for state in states[:n]]
+    one = functools.partial(_observable_run, tube=tube, grains=grains, duration=duration, settle=settle,
+                            sample_interval=sample_interval, n_regions=n_regions, n_blocks=n_blocks, engine=engine)
+    results = iter(map_in_order(one, tasks, workers=workers))
+    out: dict[str, list[Observables] | str] = {}
+    for s in settings:
+        runs = [next(results) for _ in range(counts[key(s)])]
+        failed = [(r, msg) for r, msg in enumerate(runs) if isinstance(msg, str)]
+        out[key(s)] = f"replica {failed[0][0]}: {failed[0][1]}" if failed else runs
     return out
+
+
+def _observable_run(task: tuple[State, Setting], *, tube: Tube, grains: Grains, duration: float, settle: float,
+                    sample_interval: float, n_regions: int, n_blocks: int, engine: dict[str, float]) -> Observables | str:
+    """The observables of one run (one task of :func:`observable_runs`), or the guard's message."""
+    state, (integrator, dt) = task
+    try:
+        tr = run(state, tube, grains, dt=dt, n_steps=_steps(duration, dt), integrator=integrator,
+                 sample_every=max(1, int(round(sample_interval / dt))), **engine)
+    except BlowUpError as exc:
+        return str(exc)
+    use = tr.times - tr.times[0] >= settle - 1e-12
+    return observables(tr.times[use], tr.positions[use], tr.velocities[use], tube, n_regions=n_regions,
+                       n_blocks=n_blocks)
 
 
 def _pooled_getters(rhos: np.ndarray) -> dict[str, Callable[[list[Observables]], tuple[list[float], list[float], list[float]]]]:
@@ -570,7 +582,7 @@ def study(scene: Scene, *, rho0: float, seed: int, integrator: str,
     states = [state] + [scene.warmed(rho0, q, integrator=integrator, duration=warm) for q in seeds[1:]]
     runs = observable_runs(states, tube, grains, obs_settings, counts=counts, duration=o["duration"],
                            settle=o["settle"], sample_interval=o["sample_interval"], n_regions=o["n_regions"],
-                           n_blocks=o["n_blocks"], **engine)
+                           n_blocks=o["n_blocks"], workers=o["workers"], **engine)
     blown = {k: v for k, v in runs.items() if isinstance(v, str)}
     if key(obs_ref) in blown:
         raise RuntimeError(f"the observables' reference run blew up: {blown[key(obs_ref)]}")

@@ -18,6 +18,7 @@ U = dj/drho (Eq. (3)) is checked inside every run.
 from __future__ import annotations
 
 import dataclasses
+import functools
 from dataclasses import dataclass
 from typing import Any
 
@@ -27,6 +28,7 @@ from kinwave import md
 from kinwave.analysis import fields, flux, pooling, steady, waves
 from kinwave.md import collision
 from kinwave.md.scene import Scene
+from kinwave.workers import map_in_order
 
 
 def scaled_mass(grains: md.Grains, mass_factor: float) -> md.Grains:
@@ -198,7 +200,8 @@ def study(scene: Scene, conf: dict[str, Any], paper: list[list[float]]) -> dict[
     in the steady state and in the early windows, against the paper's (rho0, U, U_err) rows ``paper``;
     with the factor U_paper / U per variant (:func:`paper_scale`) and what the mass does to a contact.
     ``conf``: the options of conf/wave_sensitivity.yaml (fields, steady, waves, densest,
-    transient_windows, transient_max_lag, flux_n_blocks, slope, contact_speeds)."""
+    transient_windows, transient_max_lag, flux_n_blocks, slope, contact_speeds, workers: the runs are
+    spread over that many processes, with the same numbers as on one)."""
     paper_u = {f"{float(r):.1f}": [float(u), float(e)] for r, u, e in paper}
     keys = [f"{float(r):.1f}" for r in conf["rho0s"]]
     missing = [k for k in keys if k not in paper_u]
@@ -213,14 +216,24 @@ def study(scene: Scene, conf: dict[str, Any], paper: list[list[float]]) -> dict[
     result: dict[str, Any] = {"seeds": list(conf["seeds"]), "duration": scene.duration,
                               "paper_U": {k: paper_u[k] for k in keys}, "variants": {}, "runs": {},
                               "contacts": {}, "paper_scale": {}}
+    tasks = [(var["mass_factor"], var["integrator"], float(rho0), int(seed))
+             for var in conf["variants"].values() for rho0 in conf["rho0s"] for seed in conf["seeds"]]
+    one = functools.partial(_measured_run, scene=scene, fields_cfg=dict(conf["fields"]), measure=measure)
+    measured = iter(map_in_order(one, tasks, workers=conf.get("workers", 1)))
     for name, var in conf["variants"].items():
         result["variants"][name], result["runs"][name] = {}, {}
         for rho0, key in zip(conf["rho0s"], keys):
-            runs = [measure_run(simulate(scene, float(rho0), int(seed), mass_factor=var["mass_factor"],
-                                         integrator=var["integrator"], **conf["fields"]), float(rho0), **measure)
-                    for seed in conf["seeds"]]
+            runs = [next(measured) for _ in conf["seeds"]]
             result["runs"][name][key] = runs
             result["variants"][name][key] = pool_point(runs, float(rho0), **slope)
         result["paper_scale"][name] = paper_scale(result["variants"][name], result["paper_U"])
         result["contacts"][name] = contacts(scene.grains, var["mass_factor"], list(conf["contact_speeds"]))
     return result
+
+
+def _measured_run(task: tuple[float, str, float, int], *, scene: Scene, fields_cfg: dict[str, Any],
+                  measure: dict[str, Any]) -> dict[str, Any]:
+    """One run of :func:`study` (mass factor, integrator, rho0, seed), simulated and measured."""
+    mass_factor, integrator, rho0, seed = task
+    return measure_run(simulate(scene, rho0, seed, mass_factor=mass_factor, integrator=integrator, **fields_cfg),
+                       rho0, **measure)

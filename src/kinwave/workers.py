@@ -1,0 +1,33 @@
+"""Independent tasks on several processes (the machine's cores), results in task order.
+
+Used by the studies whose runs are independent (each a pure function of its seeded start), so a
+study gives the same numbers on one process or several, only sooner. Processes are forked: the
+children inherit the parent's loaded numba kernels instead of compiling them again.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+from collections.abc import Callable, Iterable
+from concurrent.futures import ProcessPoolExecutor
+from typing import Any, TypeVar
+
+T = TypeVar("T")
+
+
+def check_workers(workers: Any, name: str = "workers") -> int:
+    """``workers`` as a count of processes >= 1, or a ValueError naming ``name``."""
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"{name} must be a whole number >= 1 (processes), got {workers!r}")
+    return workers
+
+
+def map_in_order(fn: Callable[..., T], tasks: Iterable[Any], *, workers: int) -> list[T]:
+    """``[fn(task) for task in tasks]`` on ``workers`` processes (``workers = 1``: in this process).
+    ``fn`` must be a module-level function; an exception raised by a task is raised here."""
+    tasks = list(tasks)
+    if check_workers(workers) == 1 or len(tasks) <= 1:
+        return [fn(t) for t in tasks]
+    with ProcessPoolExecutor(max_workers=min(workers, len(tasks)),
+                             mp_context=multiprocessing.get_context("fork")) as pool:
+        return list(pool.map(fn, tasks))
