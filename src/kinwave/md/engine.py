@@ -17,13 +17,18 @@ import numba
 import numpy as np
 
 from kinwave import numba_cache  # noqa: F401  (sets NUMBA_CACHE_DIR before numba loads)
+from kinwave.io.config_check import fits_in_memory
 from kinwave.md import integrators as _int
-from kinwave.md.forces import accelerations_half_csr, force_params, half_work_arrays
+from kinwave.md.forces import P_A, accelerations_half_csr, force_params, half_work_arrays
 from kinwave.md.neighbours import build_csr, capacity, owners
 from kinwave.md.params import Grains, Tube, validate, validate_dt
 from kinwave.md.state import State, Trajectory
 
 SKIN_RADII = 0.8  # neighbour-list skin in radii (docs/md.md: 0.5-1.2 a all within the noise)
+# Default limit of a disc's move in one step, in radii: 0.5 a per step is 1000 cm/s at the paper's
+# dt = 5e-5 s, far above the speeds of its flow (the fastest disc of the paper scene moves < 0.05 a
+# a step); two discs then close in by at most a per step, so no contact is stepped over.
+MAX_STEP_RADII = 0.5
 
 
 class BlowUpError(RuntimeError):
@@ -39,6 +44,7 @@ class _Workspace:
     cutoff: float
     half_skin: float
     max_overlap: float
+    max_step: float
     threaded: bool  # kinwave.md.parallel's loops (their kernel cuts the list in chunks)
     cap: int        # most neighbours a disc may have (kinwave.md.neighbours.capacity)
     off: np.ndarray  # compressed neighbour list: disc i's neighbours are idx[off[i]:off[i + 1]]
@@ -55,7 +61,7 @@ class _Workspace:
 
 
 def _workspace(state: State, tube: Tube, grains: Grains, skin: float, max_overlap: float,
-               threads: int = 1) -> _Workspace:
+               threads: int = 1, max_step: float = MAX_STEP_RADII) -> _Workspace:
     n = state.n_particles
     a = grains.radius
     cap = capacity(a, skin, max_overlap * a) + 1
@@ -64,7 +70,7 @@ def _workspace(state: State, tube: Tube, grains: Grains, skin: float, max_overla
     ws = _Workspace(
         p=force_params(tube.width, tube.length, tube.gravity, a, grains.mass,
                        grains.k_n, grains.gamma_n, grains.gamma_s),
-        cutoff=2.0 * a + skin, half_skin=0.5 * skin, max_overlap=max_overlap * a,
+        cutoff=2.0 * a + skin, half_skin=0.5 * skin, max_overlap=max_overlap * a, max_step=max_step * a,
         threaded=threads > 1, cap=cap, off=off,
         idx=np.empty(n * cap, dtype=np.int64),  # untouched pages of np.empty cost no memory
         work_i=work_i, work_f=work_f,
@@ -123,6 +129,12 @@ def _blow_up_message(ws: _Workspace, step: int, time: float, dt: float) -> str:
     if code == _int.ERR_NEIGHBOURS:
         return (f"step {step}: a disc has {i} neighbours, more than the list holds ({j}); discs "
                 f"overlap far beyond the guard - time step dt = {dt:g} s is probably too large")
+    if code == _int.ERR_STEP:
+        move = ws.errval[0]
+        return (f"step {step} (t = {time:.6g} s): disc {i} (the fastest) moves {move:.4g} cm in one step, "
+                f"i.e. {move / dt:.4g} cm/s, more than the limit max_step = {ws.max_step:.4g} cm "
+                f"({ws.max_step / ws.p[P_A]:g} a) a step: beyond it discs could pass through each other "
+                f"unseen; the state is unphysical or the time step dt = {dt:g} s too large")
     if code == _int.ERR_NONFINITE:
         what = f"disc {i} has a non-finite position or velocity"
     else:
@@ -135,7 +147,7 @@ def _blow_up_message(ws: _Workspace, step: int, time: float, dt: float) -> str:
 
 def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
         integrator: str = "verlet", sample_every: int = 100, progress: bool = False,
-        skin: float | None = None, max_overlap: float = 0.9,
+        skin: float | None = None, max_overlap: float = 0.9, max_step: float = MAX_STEP_RADII,
         on_sample: Callable[[State], None] | None = None, keep: bool = True,
         include_start: bool = True, threads: int = 1,
         on_checkpoint: Callable[[State], None] | None = None, checkpoint_every: int = 1) -> Trajectory:
@@ -149,7 +161,8 @@ def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
     ``checkpoint_every`` strictly between the start and the end, after that step's sample if it has
     one. ``skin`` (cm) is the neighbour-list skin (default 0.8 a);
     ``max_overlap`` the overlap, as a fraction of the radius, that stops the run with a
-    :class:`BlowUpError`. ``state`` is not modified; the end state is ``Trajectory.final``.
+    :class:`BlowUpError`, ``max_step`` the move of a disc in one step, as a fraction of the radius,
+    that stops it (a step that would step over a contact). ``state`` is not modified; the end state is ``Trajectory.final``.
     ``threads`` > 1 runs the time loop on that many threads (kinwave.md.parallel, for large N:
     the same numbers to the last bit).
     """
@@ -165,6 +178,8 @@ def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
         raise ValueError(f"checkpoint_every must be an integer >= 1, got {checkpoint_every!r}")
     if not (0 < max_overlap < 1):
         raise ValueError(f"max_overlap must be in (0, 1) (a fraction of the radius), got {max_overlap!r}")
+    if not (0 < max_step <= 1):
+        raise ValueError(f"max_step must be in (0, 1] (a fraction of the radius), got {max_step!r}")
     if not (isinstance(threads, (int, np.integer)) and 1 <= threads <= numba.config.NUMBA_NUM_THREADS):
         raise ValueError(f"threads must be an integer in [1, {numba.config.NUMBA_NUM_THREADS}] "
                          f"(numba's thread pool), got {threads!r}")
@@ -178,7 +193,7 @@ def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
     st = state.copy()
     st.positions = np.ascontiguousarray(st.positions, dtype=np.float64)
     st.velocities = np.ascontiguousarray(st.velocities, dtype=np.float64)
-    ws = _workspace(st, tube, grains, skin, max_overlap, threads=threads)
+    ws = _workspace(st, tube, grains, skin, max_overlap, threads=threads, max_step=max_step)
     if st.history_of != (integrator, float(dt)) or st.history.shape[1:] != st.positions.shape:
         st.history = _start_history(st, integrator, dt, ws)
         st.history_of = (integrator, float(dt))
@@ -188,6 +203,7 @@ def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
     start_sampled = int(include_start and st.step % sample_every == 0)
     n_kept = end // sample_every - st.step // sample_every + start_sampled if keep else 0
     n = st.n_particles
+    fits_in_memory(f"keeping {n_kept} frames of {n} discs in double precision", n_kept * (n * 32 + 16))
     times, steps = np.empty(n_kept), np.empty(n_kept, dtype=np.int64)
     pos, vel = np.empty((n_kept, n, 2)), np.empty((n_kept, n, 2))
     kept = 0
@@ -234,7 +250,7 @@ def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
 
 
 def _advance(st: State, integrator: str, n_steps: int, dt: float, ws: _Workspace) -> int:
-    args = (n_steps, dt, ws.p, ws.cutoff, ws.half_skin, ws.max_overlap, ws.cap, ws.off, ws.idx,
+    args = (n_steps, dt, ws.p, ws.cutoff, ws.half_skin, ws.max_overlap, ws.max_step, ws.cap, ws.off, ws.idx,
             ws.work_i, ws.work_f, ws.xref, ws.worst, ws.partner, ws.err, ws.errval)
     loops = _int
     if ws.threaded:
