@@ -17,8 +17,9 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-# A small tube (N = 60), 10 s simulated = 2e5 steps (~3 s of CPU), a checkpoint every 2 s.
-SMALL = ["rho0=20", "tube.length=3.0", "duration=10.0", "checkpoint_interval=2.0", "progress=false", "seed=3"]
+# A small tube (N = 60), 30 s simulated = 6e5 steps (~3 s of CPU: long enough for a second run to
+# start while it runs), a checkpoint every 2 s.
+SMALL = ["rho0=20", "tube.length=3.0", "duration=30.0", "checkpoint_interval=2.0", "progress=false", "seed=3"]
 
 
 def env() -> dict[str, str]:

@@ -89,12 +89,12 @@ def _fill(folder: Path) -> Path:
 
 @pytest.fixture
 def small_disk(tmp_path: Path):
-    """A 8 MB tmpfs (root only), unmounted afterwards."""
+    """A 24 MB tmpfs (root only; the run needs 12 MB), unmounted afterwards."""
     if os.geteuid() != 0 or shutil.which("mount") is None:
         pytest.skip("mounting a small tmpfs needs root")
     mnt = tmp_path / "disk"
     mnt.mkdir()
-    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=8m", "tmpfs", str(mnt)]).returncode != 0:
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=24m", "tmpfs", str(mnt)]).returncode != 0:
         pytest.skip("cannot mount a tmpfs here")
     try:
         yield mnt
@@ -121,9 +121,10 @@ def test_a_full_disk_is_a_clean_error_and_loses_nothing(small_disk: Path, tmp_pa
     assert "resuming from" in res.stdout + res.stderr
     assert_same_run(reference, out)
 
-    # a rerun that cannot fit is refused before it writes anything; the finished run stays
+    # a rerun into the full disk (started from another folder: Hydra's own logs need space too)
+    # is refused before it writes anything; the finished run stays
     filler = _fill(small_disk)
-    res = run(root, out, "seed=4")
+    res = run(tmp_path / "elsewhere", out, "seed=4")
     assert res.returncode != 0 and "Traceback" not in res.stderr
     assert "of disk" in res.stderr or "No space left on device" in res.stderr, res.stderr
     filler.unlink()

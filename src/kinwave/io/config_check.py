@@ -147,7 +147,7 @@ def fits_in_memory(what: str, need: float, have: int | None = None) -> None:
     """ResourceError if ``need`` bytes (``what`` says for what) exceed the memory available."""
     have = available_memory() if have is None else have
     if need > have:
-        raise ResourceError(f"{what} needs about {_gb(need)} of memory; {_gb(have)} is available")
+        raise ResourceError(f"{what}: needs about {_gb(need)} of memory; {_gb(have)} is available")
 
 
 def free_disk(path: str | os.PathLike[str]) -> int:
@@ -162,4 +162,4 @@ def fits_on_disk(what: str, need: float, path: str | os.PathLike[str]) -> None:
     """ResourceError if ``need`` bytes (``what`` says for what) exceed the free space at ``path``."""
     have = free_disk(path)
     if need > have:
-        raise ResourceError(f"{what} needs about {_gb(need)} of disk at {path}; {_gb(have)} is free")
+        raise ResourceError(f"{what}: needs about {_gb(need)} of disk at {path}; {_gb(have)} is free")

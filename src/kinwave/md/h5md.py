@@ -112,10 +112,19 @@ class Writer:
     def append(self, state: State) -> None:
         """Add a frame: ``state``'s time, step, and positions and velocities rounded to single
         precision (its integrator history is not stored)."""
+        self._put(state.positions, state.velocities, state.step, state.time)
+
+    def extend(self, steps: np.ndarray, times: np.ndarray, positions: np.ndarray,
+               velocities: np.ndarray) -> None:
+        """Add a block of frames (T,), (T,), (T, N, 2), (T, N, 2), as :meth:`append` adds one."""
+        for k in range(len(steps)):
+            self._put(positions[k], velocities[k], steps[k], times[k])
+
+    def _put(self, positions: np.ndarray, velocities: np.ndarray, step: int, time: float) -> None:
         i = self._held
-        self._values["position"][i] = state.positions
-        self._values["velocity"][i] = state.velocities
-        self._steps[i], self._times[i] = state.step, state.time
+        self._values["position"][i] = positions
+        self._values["velocity"][i] = velocities
+        self._steps[i], self._times[i] = step, time
         self._held += 1
         if self._held == len(self._steps):
             self.flush()
@@ -145,6 +154,15 @@ class Writer:
         self.flush()
         self._fh.attrs["complete"] = bool(complete)
         self._fh.close()
+
+
+    def abandon(self) -> None:
+        """Close the file after a failed write, without writing more (a full disk would fail again);
+        the file stays marked incomplete."""
+        try:
+            self._fh.close()
+        except (OSError, RuntimeError, ValueError):
+            pass
 
 
 def is_complete(path: str | os.PathLike[str]) -> bool:

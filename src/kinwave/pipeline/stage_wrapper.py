@@ -15,7 +15,13 @@ What the wrapper guarantees, so that no stage has to:
   half-written file behind;
 - before the first byte is written to a folder, the run holds a lock on it (a second run on the
   same output folder stops at once, naming the folder and the holder);
-- after the renames, every output is registered in the catalogue (:mod:`kinwave.io.catalog`);
+- after the renames, every output is registered in the catalogue (:mod:`kinwave.io.catalog`), and
+  then what the stage asked to be done after its success is done (:meth:`Outputs.on_success`, e.g.
+  removing the checkpoints of a finished run);
+- a stage that fails on its input or its surroundings (a ValueError such as a config value out of
+  range, one of kinwave's own errors, an OSError such as a full disk) ends with exit code 2 and
+  one line naming the error, no traceback (``KINWAVE_TRACEBACK=1`` shows it); anything else is
+  a bug and keeps its traceback;
 - the stage's wall time and the run's provenance that varies from run to run (time, host, commit)
   go to an untracked record under ``.kinwave/`` (:func:`run_record_path`), never into the outputs.
 
@@ -123,6 +129,7 @@ class Outputs:
         self.root = root
         self._staged: list[tuple[Path, Path]] = []   # (temporary, final)
         self._locks: dict[Path, Any] = {}
+        self._after: list[Callable[[], None]] = []
 
     def _lock(self, folder: Path) -> None:
         folder = folder.resolve()
@@ -138,6 +145,8 @@ class Outputs:
             raise ValueError(f"stage {self.stage} writes {final_p} twice")
         final_p.parent.mkdir(parents=True, exist_ok=True)
         self._lock(final_p.parent)
+        for stale in final_p.parent.glob(f".{final_p.name}.tmp-*"):  # left by a killed run: we hold the lock
+            stale.unlink()
         tmp = final_p.with_name(f".{final_p.name}.tmp-{os.getpid()}{final_p.suffix}")
         self._staged.append((tmp, final_p))
         return tmp
@@ -157,6 +166,10 @@ class Outputs:
         safe_write.save_figure(fig, self.path(final), dpi=dpi)
         return Path(final)
 
+    def on_success(self, fn: Callable[[], None]) -> None:
+        """Call ``fn`` once every output is renamed and registered (never if the stage fails)."""
+        self._after.append(fn)
+
     def commit(self) -> list[Path]:
         """Rename every staged file onto its final path, then register them all in the catalogue."""
         for tmp, final in self._staged:
@@ -169,6 +182,8 @@ class Outputs:
         seed = self.cfg.get("seed")
         for final in finals:
             catalog.register(final, stage=self.stage, config=conf, seed=seed, root=self.root)
+        for fn in self._after:
+            fn()
         return finals
 
     def discard(self) -> None:
@@ -186,6 +201,13 @@ def _log(message: str) -> None:
     print(f"[kinwave] {message}", file=sys.stderr, flush=True)
 
 
+def _reported(exc: BaseException) -> bool:
+    """Whether ``exc`` is a failure of the input or the surroundings, reported without traceback."""
+    if isinstance(exc, (ValueError, OSError, OutputLockedError)):
+        return True
+    return isinstance(exc, RuntimeError) and type(exc).__module__.startswith("kinwave.")
+
+
 def run_stage(name: str, fn: Callable[[DictConfig, Outputs], None], cfg: DictConfig) -> list[Path]:
     """Run one stage function under the guarantees of this module (used by :func:`stage`)."""
     root = project_root()
@@ -195,8 +217,11 @@ def run_stage(name: str, fn: Callable[[DictConfig, Outputs], None], cfg: DictCon
     try:
         fn(cfg, out)
         finals = out.commit()
-    except BaseException:
+    except BaseException as exc:
         out.discard()
+        if _reported(exc) and not os.environ.get("KINWAVE_TRACEBACK"):
+            _log(f"stage {name} failed: {type(exc).__name__}: {exc}")
+            raise SystemExit(2) from None
         raise
     finally:
         out.release()
