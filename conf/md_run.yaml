@@ -36,8 +36,9 @@ engine:
   max_overlap: 0.9         # fraction of a: a larger overlap stops the run as a blow-up. This soft
                            # law overlaps deeply: 0.30 a / 0.38 a at 100 cm/s (disc-disc / disc-wall),
                            # 0.52 a / 0.67 a at 200 cm/s; the paper scene's frames show <= 0.17 a
-  max_step: 0.5            # fraction of a: a disc moving farther in one step stops the run (two discs
-                           # could pass through each other unseen); 1000 cm/s at dt = 5e-5 s
+  max_step: 2.0            # radii: two discs that may close in by more in one step stop the run
+                           # (beyond 2a they can pass through each other unseen); at dt = 5e-5 s a
+                           # spread of 4000 cm/s between velocities (a common fall is not limited)
 
 checkpoint_interval: 2.0   # simulated s between checkpoints (a killed run resumes from the last)
 progress: true             # tqdm bar: simulated time, steps/s, time left

@@ -52,27 +52,36 @@ def flowing() -> State:
                                                 ("gear5", 1.25e-4), ("gear5", 1e-3)])
 def test_dt_at_and_beyond_the_limit_is_a_clean_blow_up(flowing: State, integrator: str, dt: float) -> None:
     seen: list[bool] = []
-    with pytest.raises(md.BlowUpError, match=rf"step \d+ .*(overlaps|non-finite).*time step dt = {dt:g} s"):
+    with pytest.raises(md.BlowUpError, match=rf"step \d+ .*(overlaps|non-finite|may close in).*time step dt = {dt:g} s"):
         md.run(flowing, TUBE, GRAINS, dt=dt, n_steps=2000, integrator=integrator, sample_every=1,
                on_sample=lambda s: seen.append(_finite(s)))
     assert seen and all(seen)  # every state handed out before the error is finite
 
 
-def test_stage_beyond_the_limit_leaves_a_refused_file_of_finite_frames(tmp_path: Path) -> None:
+def test_stage_beyond_the_limit_keeps_finite_checkpoints_and_writes_nothing(tmp_path: Path) -> None:
+    from kinwave.md import checkpoint, resumable
+
     env = dict(os.environ)
+    out = tmp_path / "out"
     cmd = [sys.executable, str(ROOT / "stages" / "md_run.py"), "dt=5e-4", "sample_interval=5e-3",
-           "duration=3.0", "progress=false", "checkpoint_interval=0.1", f"out_dir={tmp_path}"]
-    res = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True)
-    assert res.returncode != 0 and "BlowUpError" in res.stderr
-    path = tmp_path / "trajectory.h5"
-    with pytest.raises(h5md.IncompleteTrajectoryError, match="marked incomplete"):
-        h5md.load(path)
-    with pytest.raises(h5md.IncompleteTrajectoryError):
-        fields.from_h5md(path, n_regions=15, sample_interval=5e-3)  # the analysis refuses it too
-    part = h5md.load(path, allow_incomplete=True)
-    assert len(part.times) >= 1
-    assert np.isfinite(part.positions).all() and np.isfinite(part.velocities).all()
-    assert not (tmp_path / "final_state.npz").exists()
+           "duration=3.0", "progress=false", "checkpoint_interval=5e-3", f"out_dir={out}"]
+    res = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True)  # stops at step ~17
+    assert res.returncode == 2 and "BlowUpError" in res.stderr and "Traceback" not in res.stderr
+    assert not (out / "trajectory.h5").exists() and not (out / "final_state.npz").exists()
+    saved = sorted((tmp_path / resumable.CHECKPOINTS).rglob("segment-*.npz"))
+    assert saved  # the frames up to the last checkpoint before the blow-up are kept
+    for seg in saved:
+        frames = checkpoint.load_frames(seg)
+        assert np.isfinite(frames["frame_positions"]).all() and np.isfinite(frames["frame_velocities"]).all()
+    with pytest.raises(h5md.IncompleteTrajectoryError):  # and a half-written trajectory is refused
+        fields.from_h5md(_incomplete_trajectory(tmp_path / "part.h5"), n_regions=15, sample_interval=5e-3)
+
+
+def _incomplete_trajectory(path: Path) -> Path:
+    w = h5md.Writer.create(path, n_particles=1, box=(1.0, 3.0), parameters={})
+    w.append(md.State(np.array([[0.5, 1.0]]), np.zeros((1, 2))))
+    w.close(complete=False)
+    return path
 
 
 # ------------------------------------------------------------------ densest packing

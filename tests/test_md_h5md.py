@@ -61,16 +61,18 @@ def test_incomplete_file_is_refused_with_a_clear_error(tmp_path: Path) -> None:
     assert h5md.load(path, allow_incomplete=True).positions.shape[0] == 11
 
 
-def test_stage_blow_up_leaves_the_file_marked_incomplete(tmp_path: Path) -> None:
+def test_stage_blow_up_writes_no_output(tmp_path: Path) -> None:
+    # a run that blows up ends with a one-line error and leaves no trajectory and no catalogue entry
     env = dict(os.environ)
     cmd = [sys.executable, str(ROOT / "stages" / "md_run.py"), "dt=1e-3", "sample_interval=1e-2",
            "tube.length=3.0", "init.velocity_scale=100", "duration=2.0", "progress=false",
-           f"out_dir={tmp_path}"]
-    res = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True)
-    assert res.returncode != 0
+           f"out_dir={tmp_path / 'out'}"]
+    res = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True)
+    assert res.returncode == 2
     assert "BlowUpError" in res.stderr and "time step dt = 0.001 s is too large" in res.stderr
-    assert not h5md.is_complete(tmp_path / "trajectory.h5")
-    assert not (tmp_path / "trajectory.h5.catalog.json").exists()
+    assert "Traceback" not in res.stderr
+    assert not (tmp_path / "out" / "trajectory.h5").exists()
+    assert not list((tmp_path / "out").glob("*.catalog.json"))
 
 
 def test_frames_beyond_the_buffer_are_written_in_order(tmp_path: Path) -> None:
@@ -84,6 +86,15 @@ def test_frames_beyond_the_buffer_are_written_in_order(tmp_path: Path) -> None:
         assert w.n_frames == k + 1
     w.close(complete=True)
     back = h5md.load(tmp_path / "t.h5")
+    w = h5md.Writer.create(tmp_path / "blocks.h5", n_particles=n, box=(1.0, 3.0), parameters={})
+    for k in range(0, frames, 700):  # the same frames added in blocks
+        sl = slice(k, k + 700)
+        w.extend(10 * np.arange(frames)[sl], np.arange(frames)[sl] * 5e-3, pos[sl].astype(np.float32),
+                 vel[sl].astype(np.float32))
+    w.close(complete=True)
+    blocks = h5md.load(tmp_path / "blocks.h5")
+    for name in ("steps", "times", "positions", "velocities"):
+        np.testing.assert_array_equal(getattr(blocks, name), getattr(back, name))
     np.testing.assert_array_equal(back.steps, 10 * np.arange(frames))
     np.testing.assert_array_equal(back.times, np.arange(frames) * 5e-3)
     np.testing.assert_array_equal(back.positions, pos.astype(np.float32))

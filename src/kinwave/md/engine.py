@@ -25,10 +25,11 @@ from kinwave.md.params import Grains, Tube, validate, validate_dt
 from kinwave.md.state import State, Trajectory
 
 SKIN_RADII = 0.8  # neighbour-list skin in radii (docs/md.md: 0.5-1.2 a all within the noise)
-# Default limit of a disc's move in one step, in radii: 0.5 a per step is 1000 cm/s at the paper's
-# dt = 5e-5 s, far above the speeds of its flow (the fastest disc of the paper scene moves < 0.05 a
-# a step); two discs then close in by at most a per step, so no contact is stepped over.
-MAX_STEP_RADII = 0.5
+# Default limit, in radii, of how far two discs may close in during one step (the diagonal of the
+# box of the step's moves, kinwave.md.integrators): 2a, beyond which a pair can pass through each
+# other between two steps unseen. At the paper's dt = 5e-5 s it is a spread of 4000 cm/s between
+# velocities, far above the speeds of its flow.
+MAX_STEP_RADII = 2.0
 
 
 class BlowUpError(RuntimeError):
@@ -124,17 +125,18 @@ def _start_history(state: State, integrator: str, dt: float, ws: _Workspace) -> 
     return np.stack([dt**2 / 2 * a0, dt**3 / 6 * d1, dt**4 / 24 * d2, dt**5 / 120 * d3])
 
 
-def _blow_up_message(ws: _Workspace, step: int, time: float, dt: float) -> str:
+def _blow_up_message(ws: _Workspace, step: int, time: float, dt: float, speed: float) -> str:
+    """What stopped the run (``speed``: of the disc the kernel named, cm/s)."""
     code, _, i, j = (int(v) for v in ws.err)
     if code == _int.ERR_NEIGHBOURS:
         return (f"step {step}: a disc has {i} neighbours, more than the list holds ({j}); discs "
                 f"overlap far beyond the guard - time step dt = {dt:g} s is probably too large")
     if code == _int.ERR_STEP:
-        move = ws.errval[0]
-        return (f"step {step} (t = {time:.6g} s): disc {i} (the fastest) moves {move:.4g} cm in one step, "
-                f"i.e. {move / dt:.4g} cm/s, more than the limit max_step = {ws.max_step:.4g} cm "
-                f"({ws.max_step / ws.p[P_A]:g} a) a step: beyond it discs could pass through each other "
-                f"unseen; the state is unphysical or the time step dt = {dt:g} s too large")
+        return (f"step {step} (t = {time:.6g} s): two discs may close in by {ws.errval[0]:.4g} cm in one "
+                f"step (disc {i}, the farthest from the mean velocity, moves at {speed:.4g} cm/s), more "
+                f"than the limit max_step = {ws.max_step:.4g} cm ({ws.max_step / ws.p[P_A]:g} a): beyond it "
+                f"discs could pass through each other unseen; likely cause: the time step dt = {dt:g} s "
+                f"is too large (or the state unphysical)")
     if code == _int.ERR_NONFINITE:
         what = f"disc {i} has a non-finite position or velocity"
     else:
@@ -161,8 +163,8 @@ def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
     ``checkpoint_every`` strictly between the start and the end, after that step's sample if it has
     one. ``skin`` (cm) is the neighbour-list skin (default 0.8 a);
     ``max_overlap`` the overlap, as a fraction of the radius, that stops the run with a
-    :class:`BlowUpError`, ``max_step`` the move of a disc in one step, as a fraction of the radius,
-    that stops it (a step that would step over a contact). ``state`` is not modified; the end state is ``Trajectory.final``.
+    :class:`BlowUpError`, ``max_step`` how far two discs may close in during one step, in radii,
+    before it stops (a step that could step over a contact). ``state`` is not modified; the end state is ``Trajectory.final``.
     ``threads`` > 1 runs the time loop on that many threads (kinwave.md.parallel, for large N:
     the same numbers to the last bit).
     """
@@ -178,8 +180,8 @@ def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
         raise ValueError(f"checkpoint_every must be an integer >= 1, got {checkpoint_every!r}")
     if not (0 < max_overlap < 1):
         raise ValueError(f"max_overlap must be in (0, 1) (a fraction of the radius), got {max_overlap!r}")
-    if not (0 < max_step <= 1):
-        raise ValueError(f"max_step must be in (0, 1] (a fraction of the radius), got {max_step!r}")
+    if not (0 < max_step <= 2):
+        raise ValueError(f"max_step must be in (0, 2] (radii a step), got {max_step!r}")
     if not (isinstance(threads, (int, np.integer)) and 1 <= threads <= numba.config.NUMBA_NUM_THREADS):
         raise ValueError(f"threads must be an integer in [1, {numba.config.NUMBA_NUM_THREADS}] "
                          f"(numba's thread pool), got {threads!r}")
@@ -237,7 +239,8 @@ def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
                 bar.update(done)
                 bar.set_description(f"MD {integrator} t={st.time:.3f} s", refresh=False)
             if done < chunk:
-                raise BlowUpError(_blow_up_message(ws, st.step, st.time, dt))
+                named = st.velocities[int(ws.err[2])] if 0 <= ws.err[2] < n else np.zeros(2)
+                raise BlowUpError(_blow_up_message(ws, st.step, st.time, dt, float(np.hypot(*named))))
             if st.step % sample_every == 0:
                 take()
             if on_checkpoint is not None and st.step % checkpoint_every == 0 and st.step < end:

@@ -27,7 +27,7 @@ from kinwave.md.state import State, Trajectory
 
 GROUP = "particles/tube"
 CHUNK_FRAMES = 100
-BUFFER_FRAMES = 1000  # frames held in memory between writes (a stage flushes at each checkpoint)
+BUFFER_FRAMES = 1000  # frames held in memory between writes
 _FIELDS = (("position", "cm"), ("velocity", "cm s-1"))
 
 
@@ -36,7 +36,7 @@ class IncompleteTrajectoryError(RuntimeError):
 
 
 class Writer:
-    """Append frames to a trajectory file; create it, or reopen one to resume (see :meth:`resume`).
+    """Append frames to a new trajectory file (:meth:`create`).
 
     Up to ``buffer_frames`` frames are held between writes, as the file stores them: positions and
     velocities in single precision, steps and times."""
@@ -89,21 +89,6 @@ class Writer:
             par.attrs[k] = v
         fh.flush()
         return cls(fh)
-
-    @classmethod
-    def resume(cls, path: str | os.PathLike[str], n_frames: int) -> Writer:
-        """Reopen an incomplete file and cut it back to its first ``n_frames`` frames."""
-        fh = h5py.File(path, "r+")
-        if bool(fh.attrs.get("complete", False)):
-            fh.close()
-            raise ValueError(f"{path} is complete; there is nothing to resume")
-        have = fh[f"{GROUP}/position/value"].shape[0]
-        if have < n_frames:
-            fh.close()
-            raise ValueError(f"{path} holds {have} frames, fewer than the checkpoint's {n_frames}")
-        w = cls(fh)
-        w._resize(n_frames)
-        return w
 
     @property
     def n_frames(self) -> int:

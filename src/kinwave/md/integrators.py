@@ -16,13 +16,15 @@ Tildesley, Computer Simulation of Liquids, 1987, appendix E: c_0 = 3/16 is for f
 alone, 3/20 for forces that also depend on the velocity).
 
 Both kernels stop at the first step where a value is not finite, an overlap exceeds
-``max_overlap``, a disc moves farther than ``max_step`` in one step (its drift, Verlet; its
-predicted move, Gear) or the neighbour list overflows, and report it in ``err`` = (code, step, i, j)
-and ``errval`` (the overlap, or the largest move). The move limit keeps contacts visible: two discs
-that each move at most ``max_step`` <= a per step close in by at most 2a, so no pair can cross from
-one side to the other between two steps without a step at an overlap; beyond it the overlap guard
-would never fire (two discs at +-1e4 cm/s pass through each other). It adds a sum and a maximum to
-the loop over discs and changes no operation of the update; they return the index of the step that failed, i.e. the number of steps
+``max_overlap``, two discs may close in by more than ``max_step`` in one step or the neighbour list
+overflows, and report it in ``err`` = (code, step, i, j) and ``errval`` (the overlap, or the
+spread of the moves). The moves of a step (the drift, Verlet; the predicted move, Gear) are bounded
+per coordinate: two discs close in by at most the diagonal of that box of moves, which must not
+exceed ``max_step``. Beyond 2a a pair can cross from one side of the other to the other between
+two steps with no step at an overlap, and no guard would fire (two discs at +-1e4 cm/s pass through
+each other); a common motion of all discs (a free fall) moves no pair closer and is not limited.
+The check adds four extrema to the loop over discs and changes no operation of the update;
+they return the index of the step that failed, i.e. the number of steps
 completed before it. The state left behind is for the report only (Verlet finds a non-finite value
 in the pass that also starts the next step; the engine raises and discards it). The loops over discs are ``numba.prange``: a plain
 ``range`` in the serial build, threads in kinwave.md.parallel's build.
@@ -122,24 +124,33 @@ def guard(x, v, worst, partner, max_overlap, err, errval, k) -> bool:
 
 
 @numba.njit(cache=True)
-def refuse_step(vel, max_step2, farthest2, err, errval, k) -> bool:
-    """True (and ``err``/``errval`` set: the fastest disc by ``vel``, the largest move) if the
-    largest squared move of the step, ``farthest2``, exceeds ``max_step2`` (a NaN move is left to
-    the non-finite check)."""
-    if not farthest2 > max_step2:
+def refuse_step(vel, max_step, lo_x, hi_x, lo_y, hi_y, err, errval, k) -> bool:
+    """True (and ``err``/``errval`` set) if the box of the step's moves, [lo_x, hi_x] x [lo_y, hi_y],
+    has a diagonal longer than ``max_step`` (a NaN move is left to the non-finite check). The disc
+    named is the one whose velocity ``vel`` is farthest from the mean velocity."""
+    spread = math.hypot(hi_x - lo_x, hi_y - lo_y)
+    if not spread > max_step:
         return False
+    n = vel.shape[0]
+    mvx = 0.0
+    mvy = 0.0
+    for i in range(n):
+        mvx += vel[i, 0]
+        mvy += vel[i, 1]
+    mvx /= n
+    mvy /= n
     best = 0
     top = -1.0
-    for i in range(vel.shape[0]):
-        s2 = vel[i, 0] * vel[i, 0] + vel[i, 1] * vel[i, 1]
-        if not s2 <= top:
+    for i in range(n):
+        off_mean = math.hypot(vel[i, 0] - mvx, vel[i, 1] - mvy)
+        if not off_mean <= top:
             best = i
-            top = s2
+            top = off_mean
     err[0] = ERR_STEP
     err[1] = k
     err[2] = best
     err[3] = -4
-    errval[0] = math.sqrt(farthest2)
+    errval[0] = spread
     return True
 
 
@@ -156,37 +167,39 @@ def verlet_steps(x, v, hist, vpred, n_steps, dt, p, cutoff, half_skin, max_overl
     n = x.shape[0]
     length = p[P_L]
     hdt = 0.5 * dt
-    max_step2 = max_step * max_step
     mx, my = mean_displacement(x, xref, length)
     for k in range(n_steps):
         sum_dx = 0.0
         sum_dy = 0.0
         e2 = 0.0
-        fast2 = 0.0
+        lo_x = math.inf
+        hi_x = -math.inf
+        lo_y = math.inf
+        hi_y = -math.inf
         n_bad = 0
         for i in numba.prange(n):
             if k > 0:
                 for c in range(2):
                     v[i, c] += hdt * acc[i, c]
                 n_bad += not_finite(x[i, 0] + x[i, 1] + v[i, 0] + v[i, 1])
-            s2 = 0.0
             for c in range(2):
                 vh = v[i, c] + hdt * acc[i, c]
                 v[i, c] = vh
-                move = dt * vh
-                x[i, c] += move
+                x[i, c] += dt * vh
                 vpred[i, c] = vh + hdt * acc[i, c]
-                s2 += move * move
+            lo_x = min(lo_x, dt * v[i, 0])
+            hi_x = max(hi_x, dt * v[i, 0])
+            lo_y = min(lo_y, dt * v[i, 1])
+            hi_y = max(hi_y, dt * v[i, 1])
             x[i, 1] = wrap_y(x[i, 1], length)
             ddx, ddy, e2_i = displacement(x, xref, i, length, mx, my)
             sum_dx += ddx
             sum_dy += ddy
             e2 = max(e2, e2_i)
-            fast2 = max(fast2, s2)
         if n_bad > 0:
             guard(x, v, worst, partner, max_overlap, err, errval, k - 1)
             return k - 1
-        if refuse_step(v, max_step2, fast2, err, errval, k):  # v: the drift velocity here
+        if refuse_step(v, max_step, lo_x, hi_x, lo_y, hi_y, err, errval, k):  # v: the drift velocity
             return k
         rebuild, mx, my = moved_too_far(e2, mx, my, sum_dx / n, sum_dy / n, half_skin)
         most = forces_at(x, vpred, p, cutoff, cap, off, idx, work_i, work_f, xref, acc, worst,
@@ -215,15 +228,18 @@ def gear5_steps(x, v, hist, vpred, acc, n_steps, dt, p, cutoff, half_skin, max_o
     n = x.shape[0]
     length = p[P_L]
     h2 = 0.5 * dt * dt
-    max_step2 = max_step * max_step
     mx, my = mean_displacement(x, xref, length)
     for k in range(n_steps):
         sum_dx = 0.0
         sum_dy = 0.0
         e2 = 0.0
-        fast2 = 0.0
+        lo_x = math.inf
+        hi_x = -math.inf
+        lo_y = math.inf
+        hi_y = -math.inf
         for i in numba.prange(n):
-            s2 = 0.0
+            mvx = 0.0
+            mvy = 0.0
             for c in range(2):
                 r1 = dt * v[i, c]
                 r2 = hist[0, i, c]
@@ -232,7 +248,10 @@ def gear5_steps(x, v, hist, vpred, acc, n_steps, dt, p, cutoff, half_skin, max_o
                 r5 = hist[3, i, c]
                 move = r1 + r2 + r3 + r4 + r5
                 x[i, c] += move
-                s2 += move * move
+                if c == 0:
+                    mvx = move
+                else:
+                    mvy = move
                 vpred[i, c] = (r1 + 2.0 * r2 + 3.0 * r3 + 4.0 * r4 + 5.0 * r5) / dt
                 hist[0, i, c] = r2 + 3.0 * r3 + 6.0 * r4 + 10.0 * r5
                 hist[1, i, c] = r3 + 4.0 * r4 + 10.0 * r5
@@ -242,8 +261,11 @@ def gear5_steps(x, v, hist, vpred, acc, n_steps, dt, p, cutoff, half_skin, max_o
             sum_dx += ddx
             sum_dy += ddy
             e2 = max(e2, e2_i)
-            fast2 = max(fast2, s2)
-        if refuse_step(vpred, max_step2, fast2, err, errval, k):
+            lo_x = min(lo_x, mvx)
+            hi_x = max(hi_x, mvx)
+            lo_y = min(lo_y, mvy)
+            hi_y = max(hi_y, mvy)
+        if refuse_step(vpred, max_step, lo_x, hi_x, lo_y, hi_y, err, errval, k):
             return k
         rebuild, mx, my = moved_too_far(e2, mx, my, sum_dx / n, sum_dy / n, half_skin)
         most = forces_at(x, vpred, p, cutoff, cap, off, idx, work_i, work_f, xref, acc, worst,

@@ -83,7 +83,7 @@ def check(conf: Mapping[str, Any], *, out_dir: str | Path | None = None,
     cc.number(conf, "init.jitter", lo=0.0, hi=1.0)
     skin = cc.number(conf, "engine.skin", lo=0.0, hi=2.0 * a, lo_open=True)
     max_overlap = cc.number(conf, "engine.max_overlap", lo=0.0, hi=1.0, lo_open=True, hi_open=True)
-    cc.number(conf, "engine.max_step", lo=0.0, hi=1.0, lo_open=True)
+    cc.number(conf, "engine.max_step", lo=0.0, hi=2.0, lo_open=True)
     sample_every = cc.whole_multiple(conf, "sample_interval", dt, "dt")
     n_steps = cc.whole_multiple(conf, "duration", dt, "dt", at_least=sample_every)
     ckpt_frames = cc.whole_multiple(conf, "checkpoint_interval", sample_every * dt, "sample_interval")
