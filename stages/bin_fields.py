@@ -1,26 +1,29 @@
-"""Stage bin_fields: trajectory -> density/velocity fields in vertical regions (HDF5) + Fig. 1."""
+"""Stage bin_fields: trajectory -> density/velocity fields in vertical regions (HDF5) + Fig. 1.
+
+The config is checked first, then the trajectory (its catalogue hash, HDF5 integrity, finite frames
+without gaps: kinwave.analysis.field_inputs); the outputs appear only when all of it succeeded.
+"""
 
 from pathlib import Path
 
-import hydra
 from omegaconf import DictConfig
 
-from kinwave.analysis import fields
-from kinwave.pipeline import stage_wrapper
+from kinwave.analysis import field_inputs, fields
+from kinwave.pipeline.stage_wrapper import Outputs, config_dict, provenance_record, stage
 from kinwave.render import md_figures
 
 
-@hydra.main(config_path="../conf", config_name="bin_fields", version_base="1.3")
-def main(cfg: DictConfig) -> None:
-    f = fields.from_h5md(cfg.trajectory, **cfg.fields)
-    out = fields.save(Path(cfg.out_dir) / "fields.h5", f,
-                      stage_wrapper.provenance_record(cfg, stage="bin_fields", seed=cfg.seed))
+@stage("bin_fields")
+def main(cfg: DictConfig, out: Outputs) -> None:
+    field_inputs.check_config(config_dict(cfg))
+    f = fields.from_h5md(cfg.trajectory, **cfg.fields, require_catalogued=True)
+    field_inputs.check_window(cfg.trajectory, f.times, cfg.fig1.t_start, cfg.fig1.t_end)
+    fields_path = Path(cfg.out_dir) / "fields.h5"
+    fields.save(out.path(fields_path), f, provenance_record(cfg, stage="bin_fields", seed=cfg.seed))
     window = f.window(cfg.fig1.t_start, cfg.fig1.t_end)
     figs = Path(cfg.figures_dir)
-    paths = [out,
-             md_figures.fig1_grayscale(window, figs / "fig1_fields.png"),
-             md_figures.fig1_color(window, figs / "fig1_fields_color.png")]
-    stage_wrapper.register_all(paths, stage="bin_fields", cfg=cfg, seed=cfg.seed)
+    md_figures.fig1_grayscale(window, out.path(figs / "fig1_fields.png"))
+    md_figures.fig1_color(window, out.path(figs / "fig1_fields_color.png"))
 
 
 if __name__ == "__main__":

@@ -25,7 +25,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from kinwave.analysis import field_inputs
 from kinwave.io import provenance, safe_write
+from kinwave.io.config_check import fits_in_memory
 
 if TYPE_CHECKING:
     from kinwave.md.scene import Scene
@@ -180,20 +182,36 @@ def load(path: str | Path) -> Fields:
                       float(fh.attrs["length"]), float(fh.attrs["width"]), params)
 
 
-def from_h5md(path: str | Path, *, n_regions: int, sample_interval: float) -> Fields:
+def from_h5md(path: str | Path, *, n_regions: int, sample_interval: float,
+              require_catalogued: bool = False) -> Fields:
     """Fields of an H5MD trajectory written by ``stages/md_run.py`` (MD contract layout).
 
     The tube size comes from ``/particles/tube/box/edges`` = [W, L]; ``/parameters`` attributes are
-    carried along in ``Fields.parameters``. An incomplete trajectory is refused by the loader.
+    carried along in ``Fields.parameters``. Before binning, the file and its frames are checked
+    (:mod:`kinwave.analysis.field_inputs`: its catalogue hash, if it has an entry, which
+    ``require_catalogued`` demands; HDF5 integrity; at least 2 frames, finite values, no gaps) and
+    the memory the frames need is compared with what there is; an incomplete trajectory is refused
+    by the loader.
     """
     import h5py
 
     from kinwave.md import h5md
 
+    field_inputs.check_file(path, require_catalogued=require_catalogued)
+    with h5py.File(path, "r") as fh:
+        n_frames, n_discs = fh[f"{h5md.GROUP}/position/value"].shape[:2]
+    # the file's float32 frames and their float64 copies, positions and velocities
+    fits_in_memory(f"binning {n_frames} frames of {n_discs} discs of {path}", n_frames * n_discs * 2 * 2 * 12)
     traj = h5md.load(path)
+    field_inputs.check_frames(path, traj.times, traj.positions, traj.velocities)
     with h5py.File(path, "r") as fh:
         width, length = (float(x) for x in fh["particles/tube/box/edges"][()])
         params = {k: (v.item() if hasattr(v, "item") else v) for k, v in fh["parameters"].attrs.items()}
+    k = subsample_every(traj.times, sample_interval)
+    if len(traj.times[::k]) < 2:
+        raise field_inputs.TrajectoryError(f"trajectory {path}: {len(traj.times)} frames give "
+                                           f"{len(traj.times[::k])} sample of {sample_interval:g} s; fields "
+                                           f"need at least 2")
     return from_trajectory(traj.times, traj.positions, traj.velocities, length=length, width=width,
                            n_regions=n_regions, sample_interval=sample_interval, parameters=params)
 
