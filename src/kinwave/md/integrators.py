@@ -238,20 +238,16 @@ def gear5_steps(x, v, hist, vpred, acc, n_steps, dt, p, cutoff, half_skin, max_o
         lo_y = math.inf
         hi_y = -math.inf
         for i in numba.prange(n):
-            mvx = 0.0
-            mvy = 0.0
+            # the predicted move r1 + ... + r5, summed as the update below sums it
+            mvx = dt * v[i, 0] + hist[0, i, 0] + hist[1, i, 0] + hist[2, i, 0] + hist[3, i, 0]
+            mvy = dt * v[i, 1] + hist[0, i, 1] + hist[1, i, 1] + hist[2, i, 1] + hist[3, i, 1]
             for c in range(2):
                 r1 = dt * v[i, c]
                 r2 = hist[0, i, c]
                 r3 = hist[1, i, c]
                 r4 = hist[2, i, c]
                 r5 = hist[3, i, c]
-                move = r1 + r2 + r3 + r4 + r5
-                x[i, c] += move
-                if c == 0:
-                    mvx = move
-                else:
-                    mvy = move
+                x[i, c] += r1 + r2 + r3 + r4 + r5
                 vpred[i, c] = (r1 + 2.0 * r2 + 3.0 * r3 + 4.0 * r4 + 5.0 * r5) / dt
                 hist[0, i, c] = r2 + 3.0 * r3 + 6.0 * r4 + 10.0 * r5
                 hist[1, i, c] = r3 + 4.0 * r4 + 10.0 * r5

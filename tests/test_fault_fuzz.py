@@ -1,0 +1,43 @@
+"""The quick part of scripts/fault_fuzz.py: every bad input of its table rejected with a message
+that names the key or the file (checked in this process: the calls the stages make before they
+write anything), one of them through the real stage, and one seeded random kill of a real run,
+resumed bit for bit. The full harness (every input through the stage, many kills, dvc repro,
+a full disk) is ``python scripts/fault_fuzz.py --inputs process --kills 60``."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "scripts"))
+
+import fault_fuzz  # noqa: E402
+
+
+def test_every_bad_input_is_rejected_clearly(tmp_path: Path) -> None:
+    rows = fault_fuzz.bad_inputs(tmp_path, "library")
+    assert len(rows) == len(fault_fuzz.MD_RUN_CASES) + len(fault_fuzz.BIN_FIELDS_CASES)
+    failed = [(o.case, o.verdict, o.said) for o in rows if o.verdict != "rejected clearly"]
+    assert not failed
+
+
+def test_a_bad_input_through_the_stage_is_one_line_and_exit_2(tmp_path: Path) -> None:
+    err, traceback_shown = fault_fuzz._process("md_run", [*fault_fuzz.SMALL, f"out_dir={tmp_path / 'o'}",
+                                                          "duration=nan"], tmp_path)
+    assert err is not None and "config key 'duration' = nan: must be a finite number in (0, inf)" in err
+    assert not traceback_shown
+    assert not (tmp_path / "o").exists()  # rejected before any file or folder was made
+
+
+def test_a_random_kill_that_damaged_a_checkpoint_resumes_bit_for_bit(tmp_path: Path) -> None:
+    # (a plain kill: tests/test_md_checkpoint.py)
+    # 10 s simulated (4 checkpoints inside the run): killed after 0-3 of them
+    short = ("duration=10.0",)
+    ref = tmp_path / "reference" / "out"
+    assert fault_fuzz._run_md(tmp_path / "reference", ref, *short).returncode == 0
+    fault = fault_fuzz.random_kill(tmp_path, ref, np.random.default_rng(7), 0, damage=True, extra=short,
+                                   most_checkpoints=3)
+    assert fault.survived and "had already finished" not in fault.detail, fault
