@@ -114,7 +114,7 @@ def whole_multiple(conf: Mapping[str, Any], key: str, base: float, base_name: st
 
 
 def _gb(n: float) -> str:
-    return f"{n / 1e9:.3g} GB"
+    return f"{n / 1e9:.3g} GB" if n < 1e12 else f"{n / 1e12:.3g} TB"
 
 
 def available_memory() -> int:

@@ -54,8 +54,10 @@ class Writer:
 
     @classmethod
     def create(cls, path: str | os.PathLike[str], *, n_particles: int, box: tuple[float, float],
-               parameters: dict[str, Any], provenance: dict[str, Any] | None = None) -> Writer:
-        """A new file (an existing one is replaced), marked incomplete."""
+               parameters: dict[str, Any], provenance: dict[str, Any] | None = None,
+               buffer_frames: int = BUFFER_FRAMES) -> Writer:
+        """A new file (an existing one is replaced), marked incomplete; ``buffer_frames`` frames are
+        held between writes."""
         from kinwave.io import provenance as prov
 
         Path(path).parent.mkdir(parents=True, exist_ok=True)
@@ -88,7 +90,7 @@ class Writer:
         for k, v in parameters.items():
             par.attrs[k] = v
         fh.flush()
-        return cls(fh)
+        return cls(fh, buffer_frames)
 
     @property
     def n_frames(self) -> int:

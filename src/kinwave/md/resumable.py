@@ -156,11 +156,12 @@ def run(scene: Scene, rho0: float, seed: int, *, integrator: str, folder: Path, 
 
 def write_trajectory(path: Path, folder: Path, *, box: tuple[float, float], parameters: dict[str, Any],
                      provenance: dict[str, Any]) -> Path:
-    """The H5MD trajectory of the finished run whose segments are in ``folder``, marked complete."""
+    """The H5MD trajectory of the finished run whose segments are in ``folder``, marked complete
+    (one segment in memory at a time, written a chunk of frames at a time)."""
     files = segments(folder)
     first = checkpoint.load_frames(files[0])
     writer = h5md.Writer.create(path, n_particles=first["frame_positions"].shape[1], box=box,
-                                parameters=parameters, provenance=provenance)
+                                parameters=parameters, provenance=provenance, buffer_frames=h5md.CHUNK_FRAMES)
     try:
         for k, seg in enumerate(files):
             block = first if k == 0 else checkpoint.load_frames(seg)

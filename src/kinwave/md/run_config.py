@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from kinwave.io import config_check as cc
+from kinwave.md.h5md import CHUNK_FRAMES
 from kinwave.md.integrators import INTEGRATORS
 from kinwave.md.neighbours import capacity
 from kinwave.md.params import Grains, Tube, max_density, validate
@@ -48,11 +49,12 @@ class RunPlan:
 
 
 def check(conf: Mapping[str, Any], *, out_dir: str | Path | None = None,
-          work_dir: str | Path | None = None, frames_buffered: int = 1000) -> RunPlan:
+          work_dir: str | Path | None = None) -> RunPlan:
     """Check every value of an md_run config; the plan of the run it describes.
 
-    Memory: the engine's arrays, the frames held between two checkpoints and the trajectory
-    writer's buffer of ``frames_buffered`` frames. Disk (when ``out_dir``/``work_dir`` are given):
+    Memory: the engine's arrays and the frames held between two checkpoints (while it runs), one
+    such segment and the trajectory writer's chunk of frames (when it writes the trajectory,
+    kinwave.md.resumable), counted together. Disk (when ``out_dir``/``work_dir`` are given):
     the frames kept at each checkpoint in ``work_dir`` and the finished trajectory in ``out_dir``,
     both counted at the uncompressed 16 bytes a disc and frame (the file's compression is not
     counted on: it depends on the data).
@@ -92,7 +94,7 @@ def check(conf: Mapping[str, Any], *, out_dir: str | Path | None = None,
 
     plan = RunPlan(n_particles=n, n_steps=n_steps, sample_every=sample_every,
                    checkpoint_every=ckpt_frames * sample_every, n_frames=n_steps // sample_every + 1)
-    held = min(plan.frames_per_checkpoint, plan.n_frames) + frames_buffered
+    held = 2 * min(plan.frames_per_checkpoint + 1, plan.n_frames) + CHUNK_FRAMES
     cap = capacity(a, skin, max_overlap * a) + 1
     need = BASE_BYTES + n * (_STATE_BYTES_PER_DISC + cap * _LIST_BYTES_PER_SLOT + held * FRAME_BYTES_PER_DISC)
     cc.fits_in_memory(f"an MD run of {n} discs holding {held} frames", need)
