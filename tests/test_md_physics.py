@@ -180,9 +180,16 @@ def test_disc_sliding_on_a_wall_feels_minus_gamma_s_m_vy() -> None:
 def test_blow_up_guard_names_step_particles_and_cause() -> None:
     tube, grains = md.Tube(), md.Grains()
     state = md.initial_state(tube, grains, 25.0, velocity_scale=50.0, rng=np.random.default_rng(0))
-    pattern = r"step \d+.*disc \d+ overlaps (disc \d+|the (left|right) wall).*dt"
+    # at 40x the paper's dt the first step already moves discs 0.55 cm apart (the move guard);
+    # with that guard at its widest the overlap guard could fire first: either names step, discs, cause
+    pattern = (r"step \d+.*(disc \d+ overlaps (disc \d+|the (left|right) wall)|may close in by .* \(disc \d+, "
+               r"the farthest from the mean velocity, moves at [\d.]+ cm/s\)).*dt = 0\.002 s")
     with pytest.raises(md.BlowUpError, match=pattern):
         md.run(state, tube, grains, dt=2e-3, n_steps=2000, sample_every=100)
+    touching = md.State(np.array([[0.5, 1.0], [0.5, 1.0 + 2 * grains.radius - 0.095]]), np.zeros((2, 2)))
+    with pytest.raises(md.BlowUpError, match=r"step 0 .*disc 0 overlaps disc 1 by 0\.095 cm, more than the "
+                                             r"limit 0\.09 cm; likely cause: the time step"):
+        md.run(touching, tube, grains, dt=5e-5, n_steps=10, sample_every=1)
 
 
 def test_restitution_ode_matches_a_second_method() -> None:
