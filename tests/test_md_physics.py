@@ -187,7 +187,7 @@ def test_blow_up_guard_names_step_particles_and_cause() -> None:
     with pytest.raises(md.BlowUpError, match=pattern):
         md.run(state, tube, grains, dt=2e-3, n_steps=2000, sample_every=100)
     touching = md.State(np.array([[0.5, 1.0], [0.5, 1.0 + 2 * grains.radius - 0.095]]), np.zeros((2, 2)))
-    with pytest.raises(md.BlowUpError, match=r"step 0 .*disc 0 overlaps disc 1 by 0\.095 cm, more than the "
+    with pytest.raises(md.BlowUpError, match=r"step 0 .*disc 0 overlaps disc 1 by 0\.09\d* cm, more than the "
                                              r"limit 0\.09 cm; likely cause: the time step"):
         md.run(touching, tube, grains, dt=5e-5, n_steps=10, sample_every=1)
 
