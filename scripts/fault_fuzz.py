@@ -181,7 +181,8 @@ def _process(stage: str, args: list[str], cwd: Path) -> tuple[str | None, bool]:
     text = res.stdout + res.stderr
     if res.returncode == 0:
         return None, False
-    return text.strip().splitlines()[-1] if text.strip() else f"exit {res.returncode}", "Traceback" in text
+    said = [line for line in text.splitlines() if line.strip() and not line.endswith(": started")]
+    return " ".join(said) or f"exit {res.returncode}", "Traceback" in text
 
 
 def make_trajectory(path: Path, damage: str | None = None) -> Path:
