@@ -326,7 +326,11 @@ def concurrent(work: Path, ref: Path) -> Fault:
     deadline = time.monotonic() + 120
     while not checkpoints(root, out) and first.poll() is None and time.monotonic() < deadline:
         time.sleep(0.005)
-    second = _run_md(root, out)
+    os.killpg(first.pid, signal.SIGSTOP)  # the first run holds its lock, however slow the second starts
+    try:
+        second = _run_md(root, out)
+    finally:
+        os.killpg(first.pid, signal.SIGCONT)
     rc = first.wait(timeout=900)
     refused = second.returncode == 2 and "is being written by" in second.stderr
     ok, how = _same(ref, out) if rc == 0 else (False, f"first run exit {rc}")

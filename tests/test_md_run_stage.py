@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import signal
 import subprocess
 import time
 from pathlib import Path
@@ -51,7 +52,11 @@ def test_a_second_run_on_a_live_out_dir_stops_at_once_and_harms_nothing(tmp_path
     while not checkpoints(tmp_path, out) and first.poll() is None and time.monotonic() < deadline:
         time.sleep(0.005)
     assert first.poll() is None, "the first run ended before the second one started"
-    second = run(tmp_path, out)
+    os.killpg(first.pid, signal.SIGSTOP)  # the first run holds its lock, however slow the second starts
+    try:
+        second = run(tmp_path, out)
+    finally:
+        os.killpg(first.pid, signal.SIGCONT)
     assert second.returncode != 0 and "is being written by" in second.stderr
     assert "Traceback" not in second.stderr
     assert first.wait(timeout=300) == 0
