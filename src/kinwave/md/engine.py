@@ -164,7 +164,9 @@ def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
     one. ``skin`` (cm) is the neighbour-list skin (default 0.8 a);
     ``max_overlap`` the overlap, as a fraction of the radius, that stops the run with a
     :class:`BlowUpError`, ``max_step`` how far two discs may close in during one step, in radii,
-    before it stops (a step that could step over a contact). ``state`` is not modified; the end state is ``Trajectory.final``.
+    before it stops (a step that could step over a contact). Kept frames are checked to fit in
+    memory before they are allocated. ``state`` is not modified; the end state is
+    ``Trajectory.final``.
     ``threads`` > 1 runs the time loop on that many threads (kinwave.md.parallel, for large N:
     the same numbers to the last bit).
     """
