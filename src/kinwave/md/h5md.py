@@ -34,7 +34,7 @@ from kinwave.md.state import State, Trajectory
 
 GROUP = "particles/tube"
 CHUNK_FRAMES = 100
-BUFFER_FRAMES = 1000  # frames held in memory between writes (a stage flushes at each checkpoint)
+BUFFER_FRAMES = 1000  # frames held in memory between writes
 _FIELDS = (("position", "cm"), ("velocity", "cm s-1"))
 
 
@@ -43,7 +43,7 @@ class IncompleteTrajectoryError(RuntimeError):
 
 
 class Writer:
-    """Append frames to a trajectory file; create it, or reopen one to resume (see :meth:`resume`).
+    """Append frames to a new trajectory file (:meth:`create`).
 
     Up to ``buffer_frames`` frames are held between writes, as the file stores them: positions and
     velocities in single precision, steps and times."""
@@ -62,9 +62,9 @@ class Writer:
     @classmethod
     def create(cls, path: str | os.PathLike[str], *, n_particles: int, box: tuple[float, float],
                parameters: dict[str, Any], provenance: dict[str, Any] | None = None,
-               author: str | None = None) -> Writer:
-        """A new file (an existing one is replaced), marked incomplete. ``author`` defaults to
-        :func:`author_name` of the provenance's config."""
+               author: str | None = None, buffer_frames: int = BUFFER_FRAMES) -> Writer:
+        """A new file (an existing one is replaced), marked incomplete; ``buffer_frames`` frames are
+        held between writes. ``author`` defaults to :func:`author_name` of the provenance's config."""
         from kinwave.io import h5md_meta
         from kinwave.io import provenance as prov
 
@@ -94,22 +94,7 @@ class Writer:
         for k, v in parameters.items():
             par.attrs[k] = v
         fh.flush()
-        return cls(fh)
-
-    @classmethod
-    def resume(cls, path: str | os.PathLike[str], n_frames: int) -> Writer:
-        """Reopen an incomplete file and cut it back to its first ``n_frames`` frames."""
-        fh = h5py.File(path, "r+")
-        if bool(fh.attrs.get("complete", False)):
-            fh.close()
-            raise ValueError(f"{path} is complete; there is nothing to resume")
-        have = fh[f"{GROUP}/position/value"].shape[0]
-        if have < n_frames:
-            fh.close()
-            raise ValueError(f"{path} holds {have} frames, fewer than the checkpoint's {n_frames}")
-        w = cls(fh)
-        w._resize(n_frames)
-        return w
+        return cls(fh, buffer_frames)
 
     @property
     def n_frames(self) -> int:
@@ -118,10 +103,19 @@ class Writer:
     def append(self, state: State) -> None:
         """Add a frame: ``state``'s time, step, and positions and velocities rounded to single
         precision (its integrator history is not stored)."""
+        self._put(state.positions, state.velocities, state.step, state.time)
+
+    def extend(self, steps: np.ndarray, times: np.ndarray, positions: np.ndarray,
+               velocities: np.ndarray) -> None:
+        """Add a block of frames (T,), (T,), (T, N, 2), (T, N, 2), as :meth:`append` adds one."""
+        for k in range(len(steps)):
+            self._put(positions[k], velocities[k], steps[k], times[k])
+
+    def _put(self, positions: np.ndarray, velocities: np.ndarray, step: int, time: float) -> None:
         i = self._held
-        self._values["position"][i] = state.positions
-        self._values["velocity"][i] = state.velocities
-        self._steps[i], self._times[i] = state.step, state.time
+        self._values["position"][i] = positions
+        self._values["velocity"][i] = velocities
+        self._steps[i], self._times[i] = step, time
         self._held += 1
         if self._held == len(self._steps):
             self.flush()
@@ -151,6 +145,15 @@ class Writer:
         self.flush()
         self._fh.attrs["complete"] = bool(complete)
         self._fh.close()
+
+
+    def abandon(self) -> None:
+        """Close the file after a failed write, without writing more (a full disk would fail again);
+        the file stays marked incomplete."""
+        try:
+            self._fh.close()
+        except (OSError, RuntimeError, ValueError):
+            pass
 
 
 def author_name(config: dict[str, Any]) -> str:

@@ -16,8 +16,15 @@ Tildesley, Computer Simulation of Liquids, 1987, appendix E: c_0 = 3/16 is for f
 alone, 3/20 for forces that also depend on the velocity).
 
 Both kernels stop at the first step where a value is not finite, an overlap exceeds
-``max_overlap`` or the neighbour list overflows, and report it in ``err`` = (code, step, i, j) and
-``errval`` (the overlap); they return the index of the step that failed, i.e. the number of steps
+``max_overlap``, two discs may close in by more than ``max_step`` in one step or the neighbour list
+overflows, and report it in ``err`` = (code, step, i, j) and ``errval`` (the overlap, or the
+spread of the moves). The moves of a step (the drift, Verlet; the predicted move, Gear) are bounded
+per coordinate: two discs close in by at most the diagonal of that box of moves, which must not
+exceed ``max_step``. Beyond 2a a pair can cross from one side of the other to the other between
+two steps with no step at an overlap, and no guard would fire (two discs at +-1e4 cm/s pass through
+each other); a common motion of all discs (a free fall) moves no pair closer and is not limited.
+The check adds four extrema to the loop over discs and changes no operation of the update;
+they return the index of the step that failed, i.e. the number of steps
 completed before it. The state left behind is for the report only (Verlet finds a non-finite value
 in the pass that also starts the next step; the engine raises and discards it). The loops over discs are ``numba.prange``: a plain
 ``range`` in the serial build, threads in kinwave.md.parallel's build.
@@ -35,7 +42,7 @@ from kinwave.md.neighbours import build_csr, mean_displacement, min_image, moved
 
 INTEGRATORS = ("verlet", "gear5")
 
-ERR_NONFINITE, ERR_OVERLAP, ERR_NEIGHBOURS = 1, 2, 3  # err[0]; 0 while all is well
+ERR_NONFINITE, ERR_OVERLAP, ERR_NEIGHBOURS, ERR_STEP = 1, 2, 3, 4  # err[0]; 0 while all is well
 
 
 @numba.njit(cache=True)
@@ -117,7 +124,38 @@ def guard(x, v, worst, partner, max_overlap, err, errval, k) -> bool:
 
 
 @numba.njit(cache=True)
-def verlet_steps(x, v, hist, vpred, n_steps, dt, p, cutoff, half_skin, max_overlap,
+def refuse_step(vel, max_step, lo_x, hi_x, lo_y, hi_y, err, errval, k) -> bool:
+    """True (and ``err``/``errval`` set) if the box of the step's moves, [lo_x, hi_x] x [lo_y, hi_y],
+    has a diagonal longer than ``max_step`` (a NaN move is left to the non-finite check). The disc
+    named is the one whose velocity ``vel`` is farthest from the mean velocity."""
+    spread = math.hypot(hi_x - lo_x, hi_y - lo_y)
+    if not spread > max_step:
+        return False
+    n = vel.shape[0]
+    mvx = 0.0
+    mvy = 0.0
+    for i in range(n):
+        mvx += vel[i, 0]
+        mvy += vel[i, 1]
+    mvx /= n
+    mvy /= n
+    best = 0
+    top = -1.0
+    for i in range(n):
+        off_mean = math.hypot(vel[i, 0] - mvx, vel[i, 1] - mvy)
+        if not off_mean <= top:
+            best = i
+            top = off_mean
+    err[0] = ERR_STEP
+    err[1] = k
+    err[2] = best
+    err[3] = -4
+    errval[0] = spread
+    return True
+
+
+@numba.njit(cache=True)
+def verlet_steps(x, v, hist, vpred, n_steps, dt, p, cutoff, half_skin, max_overlap, max_step,
                  cap, off, idx, work_i, work_f, xref, worst, partner, err, errval) -> int:
     """``n_steps`` of velocity Verlet; ``hist[0]`` holds a(t) on entry and on exit.
 
@@ -134,6 +172,10 @@ def verlet_steps(x, v, hist, vpred, n_steps, dt, p, cutoff, half_skin, max_overl
         sum_dx = 0.0
         sum_dy = 0.0
         e2 = 0.0
+        lo_x = math.inf
+        hi_x = -math.inf
+        lo_y = math.inf
+        hi_y = -math.inf
         n_bad = 0
         for i in numba.prange(n):
             if k > 0:
@@ -145,6 +187,10 @@ def verlet_steps(x, v, hist, vpred, n_steps, dt, p, cutoff, half_skin, max_overl
                 v[i, c] = vh
                 x[i, c] += dt * vh
                 vpred[i, c] = vh + hdt * acc[i, c]
+            lo_x = min(lo_x, dt * v[i, 0])
+            hi_x = max(hi_x, dt * v[i, 0])
+            lo_y = min(lo_y, dt * v[i, 1])
+            hi_y = max(hi_y, dt * v[i, 1])
             x[i, 1] = wrap_y(x[i, 1], length)
             ddx, ddy, e2_i = displacement(x, xref, i, length, mx, my)
             sum_dx += ddx
@@ -153,6 +199,8 @@ def verlet_steps(x, v, hist, vpred, n_steps, dt, p, cutoff, half_skin, max_overl
         if n_bad > 0:
             guard(x, v, worst, partner, max_overlap, err, errval, k - 1)
             return k - 1
+        if refuse_step(v, max_step, lo_x, hi_x, lo_y, hi_y, err, errval, k):  # v: the drift velocity
+            return k
         rebuild, mx, my = moved_too_far(e2, mx, my, sum_dx / n, sum_dy / n, half_skin)
         most = forces_at(x, vpred, p, cutoff, cap, off, idx, work_i, work_f, xref, acc, worst,
                          partner, err, k, max_overlap, rebuild)
@@ -173,7 +221,7 @@ def verlet_steps(x, v, hist, vpred, n_steps, dt, p, cutoff, half_skin, max_overl
 
 
 @numba.njit(cache=True)
-def gear5_steps(x, v, hist, vpred, acc, n_steps, dt, p, cutoff, half_skin, max_overlap,
+def gear5_steps(x, v, hist, vpred, acc, n_steps, dt, p, cutoff, half_skin, max_overlap, max_step,
                 cap, off, idx, work_i, work_f, xref, worst, partner, err, errval) -> int:
     """``n_steps`` of the six-value Gear predictor-corrector; ``hist`` = (r2, r3, r4, r5)."""
     c0, c1, c2, c3, c4, c5 = 3.0 / 20.0, 251.0 / 360.0, 1.0, 11.0 / 18.0, 1.0 / 6.0, 1.0 / 60.0
@@ -185,7 +233,14 @@ def gear5_steps(x, v, hist, vpred, acc, n_steps, dt, p, cutoff, half_skin, max_o
         sum_dx = 0.0
         sum_dy = 0.0
         e2 = 0.0
+        lo_x = math.inf
+        hi_x = -math.inf
+        lo_y = math.inf
+        hi_y = -math.inf
         for i in numba.prange(n):
+            # the predicted move r1 + ... + r5, summed as the update below sums it
+            mvx = dt * v[i, 0] + hist[0, i, 0] + hist[1, i, 0] + hist[2, i, 0] + hist[3, i, 0]
+            mvy = dt * v[i, 1] + hist[0, i, 1] + hist[1, i, 1] + hist[2, i, 1] + hist[3, i, 1]
             for c in range(2):
                 r1 = dt * v[i, c]
                 r2 = hist[0, i, c]
@@ -202,6 +257,12 @@ def gear5_steps(x, v, hist, vpred, acc, n_steps, dt, p, cutoff, half_skin, max_o
             sum_dx += ddx
             sum_dy += ddy
             e2 = max(e2, e2_i)
+            lo_x = min(lo_x, mvx)
+            hi_x = max(hi_x, mvx)
+            lo_y = min(lo_y, mvy)
+            hi_y = max(hi_y, mvy)
+        if refuse_step(vpred, max_step, lo_x, hi_x, lo_y, hi_y, err, errval, k):
+            return k
         rebuild, mx, my = moved_too_far(e2, mx, my, sum_dx / n, sum_dy / n, half_skin)
         most = forces_at(x, vpred, p, cutoff, cap, off, idx, work_i, work_f, xref, acc, worst,
                          partner, err, k, max_overlap, rebuild)
