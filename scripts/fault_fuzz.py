@@ -34,7 +34,6 @@ import sys
 import tempfile
 import time
 import traceback
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -166,9 +165,10 @@ def _library_bin_fields(overrides: list[str], trajectory: Path) -> tuple[str | N
     try:
         cfg = _compose("bin_fields", ["fig1.t_end=0.1", "out_dir=/nonexistent-out"],
                        [f"trajectory={trajectory}", *overrides])
-        field_inputs.check_config(stage_wrapper.config_dict(cfg))   # as stages/bin_fields.py does
-        f = fields.from_h5md(cfg.trajectory, **cfg.fields, require_catalogued=True)
-        field_inputs.check_window(cfg.trajectory, f.times, cfg.fig1.t_start, cfg.fig1.t_end)
+        conf = stage_wrapper.config_dict(cfg)   # resolved, as the stage wrapper hands it to stages/bin_fields.py
+        field_inputs.check_config(conf)
+        f = fields.from_h5md(conf["trajectory"], **conf["fields"], require_catalogued=True)
+        field_inputs.check_window(conf["trajectory"], f.times, conf["fig1"]["t_start"], conf["fig1"]["t_end"])
     except Exception as exc:  # noqa: BLE001
         clean = isinstance(exc, ValueError) or type(exc).__module__.startswith(("kinwave.", "hydra"))
         return f"{type(exc).__name__}: {exc}", not clean
@@ -342,8 +342,7 @@ def mistyped_reruns(work: Path, ref: Path) -> list[Fault]:
     root = work / "rerun"
     out = root / "out"
     shutil.copytree(ref, out)
-    files = [out / n for n in ("trajectory.h5", "final_state.npz", "trajectory.h5.catalog.json",
-                               "final_state.npz.catalog.json")]
+    files = [out / n for n in ("trajectory.h5", "final_state.npz", "md_run.catalog.json")]
     before = _digest(files)
     faults = []
     for bad in (["integrator=rk4"], ["duration=-1"], ["seed=abc"], ["dt=3e-5"], ["tube.length=1e7"]):
@@ -387,7 +386,7 @@ def dvc_repro_kill(work: Path, ref: Path) -> Fault:
         return Fault("kill of dvc repro", "dvc not installed", False, "not run")
     repo = work / "dvc_project"
     repo.mkdir(parents=True, exist_ok=True)
-    names = ["trajectory.h5", "trajectory.h5.catalog.json", "final_state.npz", "final_state.npz.catalog.json"]
+    names = ["trajectory.h5", "final_state.npz", "md_run.catalog.json"]
     outs = "\n".join(f"      - data/md/paper/{n}" for n in names)
     (repo / "dvc.yaml").write_text(f"stages:\n  md_paper:\n    cmd: {sys.executable} {ROOT / 'stages' / 'md_run.py'} "
                                    f"out_dir=data/md/paper {' '.join(SMALL)}\n    outs:\n{outs}\n")
@@ -426,7 +425,7 @@ def disk_full(work: Path, ref: Path) -> Fault:
         while not checkpoints(root, out) and proc.poll() is None and time.monotonic() < deadline:
             time.sleep(0.002)
         filler = mnt / "filler"
-        with open(filler, "wb") as fh:
+        with open(filler, "wb", buffering=0) as fh:  # unbuffered: nothing left to flush on close
             try:
                 while True:
                     fh.write(b"\0" * (1 << 16))

@@ -8,13 +8,14 @@ from pathlib import Path
 
 from omegaconf import DictConfig
 
-from kinwave.analysis import field_inputs, fields
 from kinwave.pipeline.stage_wrapper import Outputs, config_dict, provenance_record, stage
-from kinwave.render import md_figures
 
 
 @stage("bin_fields")
 def main(cfg: DictConfig, out: Outputs) -> None:
+    from kinwave.analysis import field_inputs, fields
+    from kinwave.render import md_figures
+
     field_inputs.check_config(config_dict(cfg))
     f = fields.from_h5md(cfg.trajectory, **cfg.fields, require_catalogued=True)
     field_inputs.check_window(cfg.trajectory, f.times, cfg.fig1.t_start, cfg.fig1.t_end)
@@ -22,8 +23,8 @@ def main(cfg: DictConfig, out: Outputs) -> None:
     fields.save(out.path(fields_path), f, provenance_record(cfg, stage="bin_fields", seed=cfg.seed))
     window = f.window(cfg.fig1.t_start, cfg.fig1.t_end)
     figs = Path(cfg.figures_dir)
-    md_figures.fig1_grayscale(window, out.path(figs / "fig1_fields.png"))
-    md_figures.fig1_color(window, out.path(figs / "fig1_fields_color.png"))
+    out.figure(figs / "fig1_fields.png", md_figures.fig1_grayscale(window), formats=("pdf",))
+    out.figure(figs / "fig1_fields_color.png", md_figures.fig1_color(window))
 
 
 if __name__ == "__main__":

@@ -15,13 +15,14 @@ from pathlib import Path
 
 from omegaconf import DictConfig
 
-from kinwave.md import checkpoint, resumable, run_config
-from kinwave.md.scene import Scene
 from kinwave.pipeline.stage_wrapper import Outputs, config_dict, project_root, provenance_record, stage
 
 
 @stage("md_run")
 def main(cfg: DictConfig, out: Outputs) -> None:
+    from kinwave.md import checkpoint, resumable, run_config
+    from kinwave.md.scene import Scene
+
     conf = config_dict(cfg)
     fp = resumable.fingerprint(conf)
     folder = resumable.work_dir(project_root(), cfg.out_dir, fp)
@@ -32,12 +33,7 @@ def main(cfg: DictConfig, out: Outputs) -> None:
     final = resumable.run(scene, cfg.rho0, cfg.seed, integrator=cfg.integrator, folder=folder, fp=fp,
                           checkpoint_every=plan.checkpoint_every, max_step=cfg.engine.max_step,
                           progress=cfg.progress)
-    params = {"rho0": cfg.rho0, "dt": cfg.dt, "integrator": cfg.integrator, "W": scene.tube.width,
-              "L": scene.tube.length, "a": scene.grains.radius, "m": scene.grains.mass,
-              "k_n": scene.grains.k_n, "gamma_n": scene.grains.gamma_n, "gamma_s": scene.grains.gamma_s,
-              "g": scene.tube.gravity, "seed": cfg.seed, "sample_interval": cfg.sample_interval,
-              "velocity_scale": scene.velocity_scale, "n_particles": plan.n_particles,
-              "config_fingerprint": fp}
+    params = {**scene.parameters(cfg.rho0, cfg.seed, cfg.integrator), "config_fingerprint": fp}
     resumable.write_trajectory(traj_path, folder, box=(scene.tube.width, scene.tube.length), parameters=params,
                                provenance=provenance_record(cfg, stage="md_run", seed=cfg.seed))
     checkpoint.save(final_path, final, {"fingerprint": fp})

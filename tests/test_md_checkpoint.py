@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from kinwave.io import catalog
 from kinwave.md import checkpoint
 from md_run_helpers import assert_same_run, checkpoints, kill_after_checkpoints, run, start
 
@@ -25,7 +26,7 @@ def test_killed_run_resumes_bit_for_bit(tmp_path: Path) -> None:
     assert "resuming from" in res.stdout + res.stderr  # it did resume, not start again
     assert not checkpoints(killed, killed / "out")
     assert_same_run(ref / "out", killed / "out")
-    assert (killed / "out" / "trajectory.h5.catalog.json").is_file()
+    assert catalog.entry_for(killed / "out" / "trajectory.h5", killed / "out") is not None
 
 
 @pytest.mark.parametrize("integrator", ["verlet", "gear5"])

@@ -72,7 +72,7 @@ def test_stage_blow_up_writes_no_output(tmp_path: Path) -> None:
     assert "BlowUpError" in res.stderr and "time step dt = 0.001 s is too large" in res.stderr
     assert "Traceback" not in res.stderr
     assert not (tmp_path / "out" / "trajectory.h5").exists()
-    assert not list((tmp_path / "out").glob("*.catalog.json"))
+    assert not list((tmp_path / "out").glob("*.catalog.json"))  # no catalogue index either
 
 
 def test_frames_beyond_the_buffer_are_written_in_order(tmp_path: Path) -> None:

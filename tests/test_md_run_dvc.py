@@ -20,7 +20,7 @@ import pytest
 from md_run_helpers import ROOT, SMALL, assert_same_run, checkpoints, env, run
 
 DVC = Path(sys.executable).with_name("dvc")
-OUTS = ["trajectory.h5", "trajectory.h5.catalog.json", "final_state.npz", "final_state.npz.catalog.json"]
+OUTS = ["trajectory.h5", "final_state.npz", "md_run.catalog.json"]
 
 
 def _project(tmp: Path) -> Path:

@@ -5,7 +5,6 @@ bit as the uninterrupted one."""
 
 from __future__ import annotations
 
-import json
 import os
 import shutil
 import signal
@@ -28,8 +27,8 @@ def reference(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def _registered_ok(root: Path, path: Path) -> bool:
-    entry = json.loads(path.with_name(path.name + catalog.SIDECAR_SUFFIX).read_text())
-    return catalog.status(entry, root).state == "ok"
+    entry = catalog.entry_for(path, root)
+    return entry is not None and catalog.status(entry, root).state == "ok"
 
 
 def test_a_bad_rerun_keeps_the_finished_run(tmp_path: Path) -> None:
@@ -82,7 +81,7 @@ def test_a_kill_that_damaged_a_file_resumes_from_the_last_good_checkpoint(tmp_pa
 def _fill(folder: Path) -> Path:
     """Write a file into ``folder`` until its file system is full; the file's path."""
     filler = folder / "filler"
-    with open(filler, "wb") as fh:
+    with open(filler, "wb", buffering=0) as fh:  # unbuffered: nothing left to flush on close
         try:
             while True:
                 fh.write(b"\0" * (1 << 16))

@@ -9,7 +9,6 @@ trajectory would be indistinguishable from it, so it is refused here, named by f
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -42,24 +41,20 @@ def check_config(conf: Mapping[str, Any]) -> None:
 
 
 def check_file(path: str | Path, *, require_catalogued: bool) -> None:
-    """The trajectory file is whole: registered with this content (its catalogue sidecar, required
-    if ``require_catalogued``), and every dataset readable (kinwave.io.hdf5_check)."""
+    """The trajectory file is whole: registered with this content (its entry in the catalogue index
+    of its folder, required if ``require_catalogued``), and every dataset readable
+    (kinwave.io.hdf5_check)."""
     p = Path(path)
-    side = p.with_name(p.name + catalog.SIDECAR_SUFFIX)
     if not p.is_file():
         raise TrajectoryError(f"trajectory {p}: no such file (run the md_run stage that writes it)")
-    if side.is_file():
-        try:
-            entry = json.loads(side.read_text())
-            registered = entry["sha256"]
-        except (OSError, ValueError, KeyError, TypeError) as exc:
-            raise TrajectoryError(f"trajectory {p}: its catalogue entry {side} cannot be read ({exc})") from None
-        if catalog.sha256_of(p) != registered:
+    entry = catalog.entry_for(p.resolve(), p.resolve().parent)
+    if entry is not None:
+        if catalog.sha256_of(p) != entry["sha256"]:
             raise TrajectoryError(f"trajectory {p} has changed since it was registered (sha256 no longer "
-                                  f"{registered[:12]}...): rerun the stage that wrote it")
+                                  f"{entry['sha256'][:12]}...): rerun the stage that wrote it")
     elif require_catalogued:
-        raise TrajectoryError(f"trajectory {p} has no catalogue entry ({side.name}): it was not written "
-                              f"by a finished md_run stage")
+        raise TrajectoryError(f"trajectory {p} has no catalogue entry (no index *{catalog.INDEX_SUFFIX} in "
+                              f"{p.parent} lists it): it was not written by a finished md_run stage")
     check_hdf5(p)
 
 

@@ -31,7 +31,7 @@ _OUTPUTS = (":(exclude)dvc.lock", ":(exclude)paper_figures")
 # Config keys that say where outputs go or how a run reports progress, not what it computes (the
 # same list conf/base/hydra.yaml keeps out of a job's directory name), at any depth of the config;
 # a key ending in ``_dir`` is an output folder too.
-NOT_STORED = frozenset({"out_dir", "figures_dir", "progress"})
+NOT_STORED = frozenset({"out_dir", "figures_dir", "timings_file", "progress"})
 
 # The tools whose versions can change a number (or how a file is written), recorded in every entry.
 TOOLS = ("numpy", "numba", "scipy", "h5py", "pandas", "dvc")

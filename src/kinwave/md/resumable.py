@@ -38,7 +38,7 @@ log = logging.getLogger(__name__)
 CHECKPOINTS = Path(".kinwave") / "checkpoints"
 _SEGMENT = "segment-{:05d}.npz"
 # Config keys that do not change the numbers a run produces.
-NOT_PHYSICS = ("out_dir", "figures_dir", "progress", "checkpoint_interval", "accuracy")
+NOT_PHYSICS = ("out_dir", "figures_dir", "timings_file", "progress", "checkpoint_interval", "accuracy", "paper", "author")
 
 
 def fingerprint(conf: Mapping[str, Any]) -> str:

@@ -23,7 +23,7 @@ PREFIX = "ref:"
 EMBEDDED = re.compile(r"\{ref:([\w.-]+)\}")
 
 
-class ConfigRefError(KeyError):
+class ConfigRefError(ValueError):
     """A ``ref:`` that names nothing, or a cycle of references."""
 
     def __str__(self) -> str:

@@ -68,8 +68,9 @@ if not OmegaConf.has_resolver("kw_run_name"):
 
 
 def config_dict(cfg: DictConfig) -> dict[str, Any]:
-    """The fully resolved config of a stage as a plain dict (what goes into the catalogue)."""
-    return OmegaConf.to_container(cfg, resolve=True)  # type: ignore[return-value]
+    """The fully resolved config of a stage as a plain dict, its ``ref:`` values replaced by what
+    they name (kinwave.pipeline.config_refs): what the stage function and the catalogue see."""
+    return config_refs.resolve(OmegaConf.to_container(cfg, resolve=True))  # type: ignore[arg-type]
 
 
 def project_root() -> Path:
@@ -253,6 +254,7 @@ def run_stage(name: str, fn: Callable[[DictConfig, Outputs], None], cfg: DictCon
     start, clock = provenance.now_utc(), time.perf_counter()
     _log(f"stage {name}: started")
     try:
+        cfg = out.cfg = OmegaConf.create(config_dict(cfg))  # the ``ref:`` values resolved
         fn(cfg, out)
         entries = out.commit()
     except BaseException as exc:
@@ -318,8 +320,7 @@ def stage(name: str, config_name: str | None = None) -> Callable[[Callable[[Dict
         conf_dir = Path(sys.modules[fn.__module__].__file__).resolve().parents[1] / "conf"  # type: ignore[arg-type]
 
         def task(cfg: DictConfig) -> None:
-            plain = config_refs.resolve(OmegaConf.to_container(cfg, resolve=True))  # type: ignore[arg-type]
-            run_stage(name, fn, OmegaConf.create(plain))
+            run_stage(name, fn, cfg)
 
         # Hydra names the job (hydra.job.name, the .hydra_runs/ folder) after the task's module.
         task.__module__ = f"stages.{name}"
