@@ -27,6 +27,7 @@ stages:
       - src/kinwave/md
       - src/kinwave/io
       - src/kinwave/pipeline
+      - conf/paper.yaml
     params:
       - conf/md_run.yaml:
           - seed
@@ -41,10 +42,8 @@ stages:
           - engine
     outs:
       - data/md/paper/trajectory.h5
-      - data/md/paper/trajectory.h5.catalog.json
+      - data/md/paper/md_run.catalog.json
       - data/md/paper/final_state.npz
-      - data/md/paper/final_state.npz.catalog.json
-
   md_sweep:
     # The MD runs of the wave-velocity sweep: the paper scene at each rho0, each seed.
     matrix:
@@ -64,6 +63,7 @@ stages:
       - src/kinwave/md
       - src/kinwave/io
       - src/kinwave/pipeline
+      - conf/paper.yaml
     params:
       - conf/md_run.yaml:
           - sample_interval
@@ -77,7 +77,6 @@ stages:
           - duration
     outs:
       - data/md/rho0=${item.rho0}/seed=${item.seed}
-
   bin_fields:
     cmd: python stages/bin_fields.py trajectory=data/md/paper/trajectory.h5 out_dir=data/bin_fields figures_dir=paper_figures
     deps:
@@ -93,6 +92,7 @@ stages:
       - src/kinwave/io
       - src/kinwave/pipeline
       - data/md/paper/trajectory.h5
+      - conf/paper.yaml
     params:
       - conf/bin_fields.yaml:
           - fig1
@@ -101,13 +101,12 @@ stages:
       - data/bin_fields
       - paper_figures/fig1_fields.png:
           cache: false
-      - paper_figures/fig1_fields.png.catalog.json:
+      - paper_figures/bin_fields.catalog.json:
           cache: false
       - paper_figures/fig1_fields_color.png:
           cache: false
-      - paper_figures/fig1_fields_color.png.catalog.json:
+      - paper_figures/fig1_fields.pdf:
           cache: false
-
   flux_density:
     cmd: python stages/flux_density.py fields_file=data/bin_fields/fields.h5 out_dir=data/flux_density figures_dir=paper_figures
     deps:
@@ -123,6 +122,7 @@ stages:
       - src/kinwave/io
       - src/kinwave/pipeline
       - data/bin_fields/fields.h5
+      - conf/paper.yaml
     params:
       - conf/flux_density.yaml:
           - flux
@@ -133,13 +133,12 @@ stages:
     outs:
       - paper_figures/flux_density.json:
           cache: false
-      - paper_figures/flux_density.json.catalog.json:
+      - paper_figures/flux_density.catalog.json:
           cache: false
       - paper_figures/fig2_flux_density.png:
           cache: false
-      - paper_figures/fig2_flux_density.png.catalog.json:
+      - paper_figures/fig2_flux_density.pdf:
           cache: false
-
   wave_velocity:
     # U(rho0) of one MD run of the sweep (paragraph after Eq. (3)).
     matrix:
@@ -163,6 +162,8 @@ stages:
       - src/kinwave/io
       - src/kinwave/pipeline
       - data/md/rho0=${item.rho0}/seed=${item.seed}/trajectory.h5
+      - conf/paper.yaml
+      - conf/sweep.yaml
     params:
       - conf/wave_velocity.yaml:
           - max_lag_check
@@ -172,7 +173,6 @@ stages:
       - conf/analysis/waves.yaml:
     outs:
       - data/wave_velocity/rho0=${item.rho0}/seed=${item.seed}
-
   wave_velocity_table:
     # U(rho0) pooled over seeds against dj/drho (Eq. (3)) and the paper's four values.
     cmd: python stages/wave_velocity_table.py flux_density=paper_figures/flux_density.json out_dir=data/wave_velocity_table figures_dir=paper_figures
@@ -189,6 +189,7 @@ stages:
       - src/kinwave/pipeline
       - paper_figures/flux_density.json
       - data/wave_velocity
+      - conf/paper.yaml
     params:
       - conf/wave_velocity_table.yaml:
           - slope
@@ -196,33 +197,20 @@ stages:
     outs:
       - paper_figures/wave_velocity.csv:
           cache: false
-      - paper_figures/wave_velocity.csv.catalog.json:
+      - paper_figures/wave_velocity_table.catalog.json:
           cache: false
       - paper_figures/wave_velocity.md:
           cache: false
-      - paper_figures/wave_velocity.md.catalog.json:
-          cache: false
       - paper_figures/wave_velocity.png:
-          cache: false
-      - paper_figures/wave_velocity.png.catalog.json:
           cache: false
       - paper_figures/flux_collapse.json:
           cache: false
-      - paper_figures/flux_collapse.json.catalog.json:
-          cache: false
       - paper_figures/flux_collapse.png:
-          cache: false
-      - paper_figures/flux_collapse.png.catalog.json:
           cache: false
       - paper_figures/dispersion.csv:
           cache: false
-      - paper_figures/dispersion.csv.catalog.json:
-          cache: false
       - paper_figures/dispersion.png:
           cache: false
-      - paper_figures/dispersion.png.catalog.json:
-          cache: false
-
   wave_sensitivity:
     # Why our U differs from the paper's: disc mass, integrator, window, method.
     cmd: python stages/wave_sensitivity.py out_dir=data/wave_sensitivity figures_dir=paper_figures
@@ -241,6 +229,8 @@ stages:
       - src/kinwave/render
       - src/kinwave/io
       - src/kinwave/pipeline
+      - conf/paper.yaml
+      - src/kinwave/workers.py
     params:
       - conf/wave_sensitivity.yaml:
           - seeds
@@ -267,17 +257,12 @@ stages:
     outs:
       - paper_figures/wave_sensitivity.json:
           cache: false
-      - paper_figures/wave_sensitivity.json.catalog.json:
+      - paper_figures/wave_sensitivity.catalog.json:
           cache: false
       - paper_figures/wave_sensitivity.md:
           cache: false
-      - paper_figures/wave_sensitivity.md.catalog.json:
-          cache: false
       - paper_figures/wave_sensitivity.png:
           cache: false
-      - paper_figures/wave_sensitivity.png.catalog.json:
-          cache: false
-
   md_speed_vs_error:
     # Velocity Verlet and Gear-5 on the paper scene at a range of dt: error three ways against cost,
     # the Pareto figure and the recommended integrator and dt per scene.
@@ -295,6 +280,9 @@ stages:
       - src/kinwave/render
       - src/kinwave/io
       - src/kinwave/pipeline
+      - conf/paper.yaml
+      - conf/sweep.yaml
+      - src/kinwave/workers.py
     params:
       - conf/md_speed_vs_error.yaml:
           - integrators
@@ -319,13 +307,10 @@ stages:
     outs:
       - paper_figures/md_speed_vs_error.json:
           cache: false
-      - paper_figures/md_speed_vs_error.json.catalog.json:
+      - paper_figures/md_speed_vs_error.catalog.json:
           cache: false
       - paper_figures/md_speed_vs_error.png:
           cache: false
-      - paper_figures/md_speed_vs_error.png.catalog.json:
-          cache: false
-
   bagnold:
     # The Bagnold continuum, Eqs. (4)-(7): calibrated on the MD j(rho), U(rho0), stability, FV check.
     cmd: python stages/bagnold.py out_dir=data/bagnold figures_dir=paper_figures
@@ -341,6 +326,8 @@ stages:
       - src/kinwave/pipeline
       - paper_figures/flux_density.json
       - paper_figures/wave_velocity.csv
+      - conf/paper.yaml
+      - conf/sweep.yaml
     params:
       - conf/bagnold.yaml:
           - physics
@@ -353,33 +340,20 @@ stages:
     outs:
       - paper_figures/bagnold.json:
           cache: false
-      - paper_figures/bagnold.json.catalog.json:
+      - paper_figures/bagnold.catalog.json:
           cache: false
       - paper_figures/bagnold_tables.md:
           cache: false
-      - paper_figures/bagnold_tables.md.catalog.json:
-          cache: false
       - paper_figures/bagnold_flux_fit.png:
-          cache: false
-      - paper_figures/bagnold_flux_fit.png.catalog.json:
           cache: false
       - paper_figures/bagnold_wave_speed.png:
           cache: false
-      - paper_figures/bagnold_wave_speed.png.catalog.json:
-          cache: false
       - paper_figures/bagnold_dispersion.png:
-          cache: false
-      - paper_figures/bagnold_dispersion.png.catalog.json:
           cache: false
       - paper_figures/bagnold_stability.png:
           cache: false
-      - paper_figures/bagnold_stability.png.catalog.json:
-          cache: false
       - paper_figures/bagnold_solver_speed_vs_error.png:
           cache: false
-      - paper_figures/bagnold_solver_speed_vs_error.png.catalog.json:
-          cache: false
-
   interfaces:
     # The interface model (last third of the paper): Fig 3, Fig 4, interfaces.json, speed vs error.
     cmd: python stages/interfaces.py out_dir=data/interfaces figures_dir=paper_figures
@@ -393,6 +367,7 @@ stages:
       - src/kinwave/render
       - src/kinwave/io
       - src/kinwave/pipeline
+      - conf/paper.yaml
     params:
       - conf/interfaces.yaml:
           - seed
@@ -412,21 +387,18 @@ stages:
       - data/interfaces
       - paper_figures/fig3_interfaces.png:
           cache: false
-      - paper_figures/fig3_interfaces.png.catalog.json:
+      - paper_figures/interfaces.catalog.json:
           cache: false
       - paper_figures/fig4_contrast.png:
           cache: false
-      - paper_figures/fig4_contrast.png.catalog.json:
-          cache: false
       - paper_figures/interfaces.json:
-          cache: false
-      - paper_figures/interfaces.json.catalog.json:
           cache: false
       - paper_figures/interfaces_speed_vs_error.png:
           cache: false
-      - paper_figures/interfaces_speed_vs_error.png.catalog.json:
+      - paper_figures/fig3_interfaces.pdf:
           cache: false
-
+      - paper_figures/fig4_contrast.pdf:
+          cache: false
   report:
     # The replication report: every row of conf/report.yaml filled from the outputs below.
     cmd: python stages/report.py out_dir=data/report figures_dir=paper_figures
@@ -439,46 +411,37 @@ stages:
       - src/kinwave/io
       - src/kinwave/pipeline
       - paper_figures/interfaces.json
-      - paper_figures/interfaces.json.catalog.json
       - paper_figures/flux_density.json
-      - paper_figures/flux_density.json.catalog.json
       - paper_figures/wave_velocity.csv
-      - paper_figures/wave_velocity.csv.catalog.json
       - paper_figures/bagnold.json
-      - paper_figures/bagnold.json.catalog.json
       - paper_figures/bagnold_wave_speed.png
-      - paper_figures/bagnold_wave_speed.png.catalog.json
       - paper_figures/wave_velocity.png
-      - paper_figures/wave_velocity.png.catalog.json
       - paper_figures/wave_sensitivity.png
-      - paper_figures/wave_sensitivity.png.catalog.json
       - paper_figures/md_speed_vs_error.png
-      - paper_figures/md_speed_vs_error.png.catalog.json
       - paper_figures/fig1_fields.png
-      - paper_figures/fig1_fields.png.catalog.json
       - paper_figures/fig2_flux_density.png
-      - paper_figures/fig2_flux_density.png.catalog.json
       - paper_figures/fig3_interfaces.png
-      - paper_figures/fig3_interfaces.png.catalog.json
       - paper_figures/fig4_contrast.png
-      - paper_figures/fig4_contrast.png.catalog.json
+      - conf/paper.yaml
+      - paper_figures/interfaces.catalog.json
+      - paper_figures/flux_density.catalog.json
+      - paper_figures/wave_velocity_table.catalog.json
+      - paper_figures/bagnold.catalog.json
+      - paper_figures/wave_sensitivity.catalog.json
+      - paper_figures/md_speed_vs_error.catalog.json
+      - paper_figures/bin_fields.catalog.json
     params:
       - conf/report.yaml:
           - agreement_sigma
     outs:
       - paper_figures/REPORT.md:
           cache: false
-      - paper_figures/REPORT.md.catalog.json:
+      - paper_figures/report.catalog.json:
           cache: false
       - paper_figures/REPORT.html:
           cache: false
-      - paper_figures/REPORT.html.catalog.json:
-          cache: false
       - paper_figures/REPORT.json:
           cache: false
-      - paper_figures/REPORT.json.catalog.json:
-          cache: false
-
   metrics:
     # The report's numbers as one flat metrics file, and the data of the `plots:` below.
     cmd: python stages/metrics.py out_dir=data/metrics figures_dir=paper_figures
@@ -503,7 +466,7 @@ stages:
       - paper_figures/metrics.json:
           cache: false
     outs:
-      - paper_figures/metrics.json.catalog.json:
+      - paper_figures/metrics.catalog.json:
           cache: false
       - paper_figures/plots:
           cache: false
