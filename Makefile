@@ -35,7 +35,7 @@ paper-force: install
 	$(BIN)/dvc status
 
 test: install
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n 2 --dist loadscope
 
 bench: install
 	$(BIN)/kinwave bench interfaces
