@@ -462,6 +462,7 @@ stages:
       - paper_figures/flux_density.json
       - paper_figures/md_speed_vs_error.json
       - data/interfaces/interfaces.h5
+      - conf/paper.yaml
     metrics:
       - paper_figures/metrics.json:
           cache: false

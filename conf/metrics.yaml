@@ -3,6 +3,7 @@
 # stages' outputs and computes nothing new but the analytic curve of Fig. 4 at the ensemble's times.
 defaults:
   - base/hydra
+  - paper@paper              # the numbers the report rows name by {ref:paper...}
   - _self_
 seed: 0                      # provenance only: no random draws
 inputs:

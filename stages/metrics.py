@@ -15,9 +15,10 @@ def _json(path: str) -> dict:
 
 @stage("metrics")
 def main(cfg: DictConfig, out: Outputs) -> None:
-    from kinwave.pipeline import plot_data, report
+    from kinwave.pipeline import config_refs, plot_data, report
 
-    specs = OmegaConf.to_container(OmegaConf.load(cfg.inputs.report_rows).rows, resolve=True)
+    declared = OmegaConf.to_container(OmegaConf.load(cfg.inputs.report_rows))
+    specs = config_refs.resolve({**declared, "paper": OmegaConf.to_container(cfg.paper)})["rows"]  # its {ref:paper...}
     values = report.metrics(specs, _json(cfg.inputs.report)["rows"])  # type: ignore[arg-type]
     values |= report.key_metrics(OmegaConf.to_container(cfg.extra, resolve=True), project_root())  # type: ignore[arg-type]
     figs = Path(cfg.figures_dir)

@@ -59,7 +59,7 @@ def test_a_changed_file_is_refused(tmp_path: Path) -> None:
 
 def test_an_unregistered_file_is_refused_by_the_stage_path(tmp_path: Path) -> None:
     path = _trajectory(tmp_path / "t.h5", register=False)
-    with pytest.raises(field_inputs.TrajectoryError, match=r"has no catalogue entry \(t\.h5\.catalog\.json\)"):
+    with pytest.raises(field_inputs.TrajectoryError, match=r"t\.h5 has no catalogue entry \(no index \*\.catalog\.json in "):
         _bin(path)
 
 

@@ -7,10 +7,10 @@ import math
 
 import pytest
 from omegaconf import OmegaConf
+from stage_config import stage_config
 
 from kinwave.io import config_check as cc
 from kinwave.md import run_config
-from md_run_helpers import ROOT
 
 
 @pytest.mark.parametrize(("value", "ok"), [(1.5, True), (2, True), (0.0, False), (-1.0, False), (math.nan, False),
@@ -53,11 +53,7 @@ def test_resources_say_what_is_needed_and_what_there_is() -> None:
 
 
 def _md_conf(**changes: object) -> dict:
-    raw = OmegaConf.load(ROOT / "conf" / "md_run.yaml")
-    raw.out_dir = "/tmp/x"
-    raw.accuracy = {}
-    conf = OmegaConf.to_container(raw, resolve=True)
-    conf.pop("defaults")
+    conf = OmegaConf.to_container(stage_config("md_run", ["out_dir=/tmp/x"]))
     for key, value in changes.items():
         node = conf
         *parents, last = key.split(".")

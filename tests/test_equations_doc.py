@@ -35,5 +35,5 @@ def test_every_named_test_exists() -> None:
 
 
 def test_every_named_doc_exists() -> None:
-    docs = set(re.findall(r"`(docs/[\w.]+\.md)`", DOC)) - {"docs/adding_a_stage.md"}
+    docs = set(re.findall(r"`(docs/[\w.]+\.md)`", DOC))
     assert docs and all((ROOT / d).is_file() for d in docs), sorted(d for d in docs if not (ROOT / d).is_file())
