@@ -1,0 +1,204 @@
+"""What a region of size Delta measures: counting noise and noise-robust estimators of dj/drho
+(the test of Eq. (3) of Lee & Leibig 1994, U(rho_o) = dj/drho at rho_o).
+
+The model tested (not assumed). A region of length Delta and width W (area A) at time t holds n
+particles: its density rho = n/A = rho_s + e is a long-wave part rho_s (what kinetic-wave theory
+calls the density) plus counting noise e (where the discs happen to sit), and its flux
+j = sum(v_y)/A. If the flux is kinetic, j = J(rho_s) + (noise carried by the grains), and grains
+that make the noise e move at the mean velocity vbar, so to first order about rho_o
+
+    j - jbar = J'(rho_o) (rho_s - rho_o) + vbar e + (velocity noise, uncorrelated with rho).
+
+Regressing j on the measured rho then gives (regression dilution)
+
+    s_OLS = Cov(j, rho) / Var(rho) = vbar + lambda (J' - vbar),  lambda = 1 - sigma_e^2 / Var(rho),
+
+and the conditional mean <v | rho> of kinwave.analysis.flux inherits the same attenuation of
+rho dv/drho. Three estimators that the noise does not bias:
+
+- errors in variables (EIV), with the noise variance sigma_e^2 measured by splitting each region
+  in two halves of counts n_a, n_b: the long-wave part is the same in both, the noise independent,
+  so (1 - Delta/L) Var(n_a - n_b) / A^2 estimates sigma_e^2 (the factor: the tube holds a fixed
+  N, so a region's count noise is that of N p (1 - p) with p = Delta/L, where the two halves' difference
+  has N p; the signal's own difference across Delta/2 adds a small positive bias for waves much
+  longer than Delta):
+  ``J'_EIV = (Cov(j, rho) - vbar sigma_e^2) / (Var(rho) - sigma_e^2)``;
+- an instrument: the same region's density a time tau later, whose counting noise has been
+  replaced (the grains have moved on) while the long-wave part persists:
+  ``J'_IV = Cov(j(t), rho(t + tau)) / Cov(rho(t), rho(t + tau))``;
+- the long-wave Fourier ratio ``Re<j_m rho_m*> / <|rho_m|^2>`` of mode m (wavelength L/m). By mass
+  conservation (d rho_m/dt = -i q_m j_m) this ratio is *identically* the mode's phase speed: it
+  checks U and the flux bookkeeping (a region length or area wrong by 5 % breaks it), but it is not
+  an independent test of Eq. (3).
+
+The noise variance of independent random placement, for comparison: N = rho_o W L discs placed
+independently give a binomial count, Var(rho) = rho_o (1 - Delta/L) / (Delta W); discs that exclude
+each other give less.
+
+Every estimator is a smooth function of sums (moments) over (time, region) samples accumulated per
+independent unit (a block of a run, or a seed); errors are jackknife errors over the units.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+MOMENTS = ("n", "rho", "j", "rho2", "rhoj", "half_diff2", "n_lag", "j_rho_lag", "rho_rho_lag", "n_t")
+
+
+@dataclass(frozen=True)
+class RegionFields:
+    """Counts and summed v_y per half region, shape (T, 2 n_regions): regions of length
+    ``region_length`` are the pairs (2k, 2k + 1). ``width`` W (cm), ``length`` L of the tube (cm)."""
+
+    half_counts: np.ndarray
+    half_vsum: np.ndarray
+    region_length: float
+    width: float
+    length: float
+
+    def __post_init__(self) -> None:
+        c = np.asarray(self.half_counts)
+        if c.ndim != 2 or c.shape[1] % 2 or c.shape[1] < 6:
+            raise ValueError(f"half_counts must have shape (T, 2 n_regions) with n_regions >= 3, got {c.shape}")
+        if np.shape(self.half_vsum) != c.shape:
+            raise ValueError(f"half_vsum shape {np.shape(self.half_vsum)} differs from half_counts {c.shape}")
+        for name in ("region_length", "width", "length"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0 (cm), got {getattr(self, name)}")
+
+    @property
+    def area(self) -> float:
+        return self.region_length * self.width
+
+    @property
+    def counts(self) -> np.ndarray:
+        return self.half_counts[:, 0::2] + self.half_counts[:, 1::2]
+
+    @property
+    def density(self) -> np.ndarray:
+        return self.counts / self.area
+
+    @property
+    def flux(self) -> np.ndarray:
+        return (self.half_vsum[:, 0::2] + self.half_vsum[:, 1::2]) / self.area
+
+    @property
+    def half_difference(self) -> np.ndarray:
+        """(n_a - n_b) / A: the split-half noise of each region's density (cm^-2)."""
+        return (self.half_counts[:, 0::2] - self.half_counts[:, 1::2]) / self.area
+
+
+def from_half_binned(counts: np.ndarray, velocity: np.ndarray, *, length: float, width: float) -> RegionFields:
+    """Region fields from counts and mean velocities binned in 2 n regions (kinwave.analysis.fields)."""
+    c = np.asarray(counts)
+    vsum = np.where(c > 0, np.nan_to_num(np.asarray(velocity, dtype=np.float64)) * c, 0.0)
+    return RegionFields(c, vsum, 2.0 * length / c.shape[1], width, length)
+
+
+def binomial_variance(rho0: float, region_length: float, length: float, width: float) -> float:
+    """Var(rho) of a region when N = rho0 W L discs are placed independently (binomial count), cm^-4."""
+    if not 0 < region_length <= length:
+        raise ValueError(f"region_length must be in (0, L = {length}] cm, got {region_length}")
+    return rho0 * (1.0 - region_length / length) / (region_length * width)
+
+
+def moments(f: RegionFields, *, lag: int, modes: Sequence[int]) -> np.ndarray:
+    """The sums every estimator here is built from, over all (time, region) samples of ``f``:
+    ``MOMENTS`` then, per mode m, sum_t Re(j_m rho_m*) and sum_t |rho_m|^2 (``lag`` in samples, for
+    the instrument)."""
+    if lag < 1 or lag >= f.half_counts.shape[0]:
+        raise ValueError(f"lag must be in 1..{f.half_counts.shape[0] - 1} samples, got {lag}")
+    n_regions = f.half_counts.shape[1] // 2
+    if any(m < 1 or m > (n_regions - 1) // 2 for m in modes):
+        raise ValueError(f"modes must lie in 1..{(n_regions - 1) // 2} for {n_regions} regions, got {list(modes)}")
+    rho, j, d = f.density, f.flux, f.half_difference
+    base = [rho.size, rho.sum(), j.sum(), (rho * rho).sum(), (rho * j).sum(), (d * d).sum(),
+            rho[lag:].size, (j[:-lag] * rho[lag:]).sum(), (rho[:-lag] * rho[lag:]).sum(), rho.shape[0]]
+    rk, jk = np.fft.rfft(rho, axis=1), np.fft.rfft(j, axis=1)
+    per_mode = [x for m in modes for x in ((jk[:, m] * np.conj(rk[:, m])).real.sum(), (np.abs(rk[:, m]) ** 2).sum())]
+    return np.array(base + per_mode, dtype=np.float64)
+
+
+def estimates(m: np.ndarray, *, n_modes: int, region_length: float, length: float) -> dict[str, float]:
+    """Every quantity of the module docstring from summed moments ``m`` (:func:`moments`) of regions
+    of ``region_length`` in a tube of ``length``."""
+    k = dict(zip(MOMENTS, m[: len(MOMENTS)]))
+    rho_bar, j_bar = k["rho"] / k["n"], k["j"] / k["n"]
+    vbar = k["j"] / k["rho"]
+    var = k["rho2"] / k["n"] - rho_bar**2
+    cov = k["rhoj"] / k["n"] - rho_bar * j_bar
+    noise = k["half_diff2"] / k["n"] * (1.0 - region_length / length)
+    iv_num = k["j_rho_lag"] / k["n_lag"] - j_bar * rho_bar
+    iv_den = k["rho_rho_lag"] / k["n_lag"] - rho_bar**2
+    out = {"rho_mean": rho_bar, "v_mean": vbar, "var_rho": var, "noise_var": noise,
+           "lambda_noise": 1.0 - noise / var, "slope_ols": cov / var,
+           "slope_eiv": (cov - vbar * noise) / (var - noise), "slope_iv": iv_num / iv_den,
+           "iv_correlation": iv_den / var}
+    tail = m[len(MOMENTS):]
+    for i in range(n_modes):
+        out[f"mode_ratio_{i}"] = tail[2 * i] / tail[2 * i + 1]
+    return out
+
+
+def jackknife(units: np.ndarray, fn: Callable[[np.ndarray], dict[str, float]]) -> dict[str, tuple[float, float]]:
+    """``fn`` of the summed moments of all units (rows of ``units``) and its jackknife error over
+    the units (leave one out): (value, error) per key."""
+    u = np.asarray(units, dtype=np.float64)
+    if u.ndim != 2 or u.shape[0] < 2:
+        raise ValueError(f"jackknife needs >= 2 independent units of moments, got shape {u.shape}")
+    total = u.sum(axis=0)
+    full = fn(total)
+    loo = [fn(total - row) for row in u]
+    n = len(u)
+    out = {}
+    for key, value in full.items():
+        vals = np.array([x[key] for x in loo])
+        out[key] = (float(value), float(np.sqrt((n - 1) / n * np.sum((vals - vals.mean()) ** 2))))
+    return out
+
+
+def calibrated_curve(rho: np.ndarray, j: np.ndarray, rho0: float, lam: float) -> tuple[np.ndarray, np.ndarray]:
+    """Regression calibration of a conditional j(rho) = rho <v | rho> (kinwave.analysis.flux) for
+    Gaussian counting noise: <v | rho> is the velocity at the expected long-wave density
+    rho0 + lam (rho - rho0), so the point moves to (rho_hat, rho_hat <v | rho>)."""
+    if not 0 < lam <= 1:
+        raise ValueError(f"lam (the reliability 1 - noise/variance) must be in (0, 1], got {lam}")
+    rho = np.asarray(rho, dtype=np.float64)
+    rho_hat = rho0 + lam * (rho - rho0)
+    return rho_hat, rho_hat * np.asarray(j, dtype=np.float64) / rho
+
+
+def collapse_chi2(points: Sequence[tuple[np.ndarray, np.ndarray, np.ndarray]], degree: int) -> tuple[float, int]:
+    """chi2/dof of one polynomial j(rho) of ``degree`` through every (rho, j, j_err) set of ``points``
+    (the curves of several rho0): about 1 if they are one curve within their errors."""
+    rho = np.concatenate([p[0] for p in points])
+    j = np.concatenate([p[1] for p in points])
+    err = np.concatenate([p[2] for p in points])
+    dof = len(rho) - (degree + 1)
+    if dof < 1:
+        raise ValueError(f"collapse needs more than {degree + 1} points, got {len(rho)}")
+    x = (rho - rho.mean()) / rho.std()
+    design = np.vander(x, degree + 1) / err[:, None]
+    coef, *_ = np.linalg.lstsq(design, j / err, rcond=None)
+    return float(np.sum((design @ coef - j / err) ** 2) / dof), int(dof)
+
+
+def background_slope(rho0s: Sequence[float], flux: Sequence[float], flux_err: Sequence[float],
+                     at: float) -> tuple[float, float]:
+    """dJ/drho0 at ``at`` of the flux of homogeneous states J(rho0) = rho0 vbar(rho0) (no counting
+    noise: rho0 is exact): derivative of the quadratic through the three rho0 nearest ``at``, with
+    its error propagated from the J errors (independent runs)."""
+    r = np.asarray(rho0s, dtype=np.float64)
+    if len(r) < 3:
+        raise ValueError(f"background_slope needs >= 3 densities rho0, got {len(r)}")
+    near = np.sort(np.argsort(np.abs(r - at), kind="stable")[:3])
+    x = r[near] - at
+    # derivative at x = 0 of the Lagrange quadratic: weight of point i = -(sum of the other two x)
+    # / prod(x_i - other x)
+    w = np.array([-(x.sum() - x[i]) / np.prod(x[i] - np.delete(x, i)) for i in range(3)])
+    f, e = np.asarray(flux, dtype=np.float64)[near], np.asarray(flux_err, dtype=np.float64)[near]
+    return float(w @ f), float(np.sqrt(np.sum((w * e) ** 2)))
