@@ -52,7 +52,7 @@ def synthetic(seed: int, n_t: int = 1500, dt: float = 5e-3) -> kl.RegionFields:
 @pytest.fixture(scope="module")
 def measured() -> dict[str, tuple[float, float]]:
     units = []
-    for seed in range(4):
+    for seed in range(12):
         f = synthetic(seed)
         for block in np.array_split(np.arange(f.half_counts.shape[0]), 5):
             sub = kl.RegionFields(f.half_counts[block], f.half_vsum[block], f.region_length, W, L)
@@ -61,27 +61,14 @@ def measured() -> dict[str, tuple[float, float]]:
                                                                 length=L))
 
 
-def signal_half_difference_variance(n_phases: int = 400) -> float:
-    """E[((rho_s averaged over half a) - (over half b)) / 2]^2 of the synthetic modes: the bias
-    the wave's own gradient adds to the split-half noise estimate."""
-    h = L / N_REGIONS / 2
-    y = np.linspace(0, 2 * h, 401)[:-1] + h / 400
-    total = 0.0
-    for m in (1, 2, 3):  # independent phases: the modes' contributions add
-        ph = np.linspace(0, 2 * np.pi, n_phases, endpoint=False)[:, None]
-        prof = DELTA * np.sin(2 * np.pi * m * y / L + ph)
-        total += float(np.mean(((prof[:, :200].mean(1) - prof[:, 200:].mean(1)) / 2) ** 2))
-    return total
-
-
 def test_noise_variance_is_the_binomial_one(measured):
-    # independent placement: the split-half noise must equal the binomial variance of the region
-    # count plus the wave's own gradient across the halves (computed here, 3 % of it); tolerance 3
-    # jackknife errors (~0.3 % each)
+    # independent placement: the split-half noise, its gradient term removed, must equal the
+    # binomial variance of the region count; tolerance 3 jackknife errors (~0.3 % each). Without the
+    # gradient removal it is 2.3 % too high here, beyond that tolerance.
     noise, err = measured["noise_var"]
-    expected = kl.binomial_variance(RHO0, L / N_REGIONS, L, W) + \
-        (1 - 1 / N_REGIONS) * signal_half_difference_variance()
+    expected = kl.binomial_variance(RHO0, L / N_REGIONS, L, W)
     assert abs(noise - expected) < 3 * err
+    assert measured["gradient_share"][0] > 0.01
     # and a region length or width 5 % off shifts it by 5 %, far beyond 3 errors
     assert abs(noise - kl.binomial_variance(RHO0, 1.05 * L / N_REGIONS, L, W)) > 3 * err
 

@@ -17,11 +17,12 @@ and the conditional mean <v | rho> of kinwave.analysis.flux inherits the same at
 rho dv/drho. Three estimators that the noise does not bias:
 
 - errors in variables (EIV), with the noise variance sigma_e^2 measured by splitting each region
-  in two halves of counts n_a, n_b: the long-wave part is the same in both, the noise independent,
-  so (1 - Delta/L) Var(n_a - n_b) / A^2 estimates sigma_e^2 (the factor: the tube holds a fixed
-  N, so a region's count noise is that of N p (1 - p) with p = Delta/L, where the two halves' difference
-  has N p; the signal's own difference across Delta/2 adds a small positive bias for waves much
-  longer than Delta):
+  in two halves of counts n_a (lower), n_b (upper): the long-wave part is nearly the same in both and
+  the noise independent, so d = (n_a - n_b) / A is noise plus the wave's own gradient across the
+  halves, -Delta rho'/4. That gradient term is removed with the neighbouring regions, whose noise is
+  independent of d's: G = -(rho_{k+1} - rho_{k-1}) / 8 carries the same gradient, so
+  ``sigma_e^2 = (1 - Delta/L) (<d^2> - <d G>)`` (the factor: the tube holds a fixed N, so a region's
+  count noise is that of N p (1 - p) with p = Delta/L, where the halves' difference has N p).
   ``J'_EIV = (Cov(j, rho) - vbar sigma_e^2) / (Var(rho) - sigma_e^2)``;
 - an instrument: the same region's density a time tau later, whose counting noise has been
   replaced (the grains have moved on) while the long-wave part persists:
@@ -46,7 +47,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-MOMENTS = ("n", "rho", "j", "rho2", "rhoj", "half_diff2", "n_lag", "j_rho_lag", "rho_rho_lag", "n_t")
+MOMENTS = ("n", "rho", "j", "rho2", "rhoj", "half_diff2", "half_diff_grad", "n_lag", "j_rho_lag", "rho_rho_lag", "n_t")
 
 
 @dataclass(frozen=True)
@@ -88,8 +89,15 @@ class RegionFields:
 
     @property
     def half_difference(self) -> np.ndarray:
-        """(n_a - n_b) / A: the split-half noise of each region's density (cm^-2)."""
+        """(n_a - n_b) / A, lower half minus upper: noise plus the gradient term (cm^-2)."""
         return (self.half_counts[:, 0::2] - self.half_counts[:, 1::2]) / self.area
+
+    @property
+    def neighbour_gradient(self) -> np.ndarray:
+        """G = -(rho_{k+1} - rho_{k-1}) / 8 (periodic): the gradient term of the half difference,
+        from the neighbours (cm^-2)."""
+        rho = self.density
+        return -(np.roll(rho, -1, axis=1) - np.roll(rho, 1, axis=1)) / 8.0
 
 
 def from_half_binned(counts: np.ndarray, velocity: np.ndarray, *, length: float, width: float) -> RegionFields:
@@ -117,6 +125,7 @@ def moments(f: RegionFields, *, lag: int, modes: Sequence[int]) -> np.ndarray:
         raise ValueError(f"modes must lie in 1..{(n_regions - 1) // 2} for {n_regions} regions, got {list(modes)}")
     rho, j, d = f.density, f.flux, f.half_difference
     base = [rho.size, rho.sum(), j.sum(), (rho * rho).sum(), (rho * j).sum(), (d * d).sum(),
+            (d * f.neighbour_gradient).sum(),
             rho[lag:].size, (j[:-lag] * rho[lag:]).sum(), (rho[:-lag] * rho[lag:]).sum(), rho.shape[0]]
     rk, jk = np.fft.rfft(rho, axis=1), np.fft.rfft(j, axis=1)
     per_mode = [x for m in modes for x in ((jk[:, m] * np.conj(rk[:, m])).real.sum(), (np.abs(rk[:, m]) ** 2).sum())]
@@ -131,10 +140,11 @@ def estimates(m: np.ndarray, *, n_modes: int, region_length: float, length: floa
     vbar = k["j"] / k["rho"]
     var = k["rho2"] / k["n"] - rho_bar**2
     cov = k["rhoj"] / k["n"] - rho_bar * j_bar
-    noise = k["half_diff2"] / k["n"] * (1.0 - region_length / length)
+    noise = (k["half_diff2"] - k["half_diff_grad"]) / k["n"] * (1.0 - region_length / length)
     iv_num = k["j_rho_lag"] / k["n_lag"] - j_bar * rho_bar
     iv_den = k["rho_rho_lag"] / k["n_lag"] - rho_bar**2
     out = {"rho_mean": rho_bar, "v_mean": vbar, "var_rho": var, "noise_var": noise,
+           "gradient_share": k["half_diff_grad"] / k["half_diff2"],
            "lambda_noise": 1.0 - noise / var, "slope_ols": cov / var,
            "slope_eiv": (cov - vbar * noise) / (var - noise), "slope_iv": iv_num / iv_den,
            "iv_correlation": iv_den / var}

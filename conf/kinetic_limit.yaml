@@ -1,0 +1,58 @@
+# Does Eq. (3), U(rho_o) = dj/drho at rho_o (paper, paragraph after Eq. (3)), hold in the MD, and at
+# what scale? Matrix L x Delta x rho0 (kinwave.studies.hydrodynamic_limit, docs/kinetic_limit.md),
+# and the shape-against-scale comparison of our U(rho0) with the paper's (kinwave.studies.shape_vs_scale).
+defaults:
+  - base/hydra
+  - md_sweep@md              # the scene of the sweep: conf/md_run.yaml (paper parameters), Verlet
+  - analysis/steady@steady
+  - analysis/waves@waves
+  - _self_
+seed: 0                      # base seed: the runs of each (L, rho0) use seeds seed, seed + 1, ...
+lengths: [15.0, 30.0, 60.0, 120.0]       # L, cm (the paper's tube is 15)
+region_sizes: [0.5, 1.0, 2.0, 3.0]       # Delta, cm: the nearest whole number of regions in L (the paper: 1)
+rho0s: [10.0, 15.0, 18.75, 22.5, 25.0]   # cm^-2: the paper's 0.4, 0.6, 0.75, 0.9 x 25 and its Fig. 1 scene
+seeds_per_length:            # L x seeds = 120 cm at every L: the same disc-seconds, so alike error bars
+  15.0: 8
+  30.0: 4
+  60.0: 2
+  120.0: 1
+workers: 2                   # processes (the pool of runs); one core each, serial MD
+md:
+  duration: 15.0             # s per run: steady from t_s <= 0.5 s in the sweep, >= 14.5 s kept
+  accuracy:
+    duration_s: ${md.duration}
+waves:
+  modes: [1, 2]              # Fourier modes L/m (the coarsest, 5 regions of 3 cm at L = 15, allows up to 2)
+measure:
+  sample_interval: 5.0e-3    # s, fields every 5 ms (paper)
+  n_blocks: 5                # (seed, block) units per run: U's scatter and the jackknife of the moments
+  flux_n_blocks: 10          # batch means of each run's conditional j(rho) (kinwave.analysis.flux)
+  iv_crossings: 1.0          # instrument lag = the time the mean flow needs to carry the grains across
+                             # one region (Delta / |vbar|), at least one sample: its counting noise is new
+slope:                       # the conditional dj/drho at rho0 (kinwave.analysis.flux.local_slope)
+  half_width: 3.0            # cm^-2, as the wave-velocity table
+  half_width_steps: 2.5      # ... at least 2.5 density steps 1/(Delta W) (>= 4 points at Delta = 0.5)
+  min_samples: 50
+collapse:                    # chi2/dof of one cubic j(rho) through every rho0's points within half_width
+  half_width: 3.0
+  degree: 3
+n_sigma: 2.0                 # "U = dj/drho" when |z| <= 2
+shape:                       # section 1: our U(rho0) against the paper's (existing stage outputs)
+  sweep_table: paper_figures/wave_velocity.csv       # Verlet, 4 seeds x 15 s (stage wave_velocity_table)
+  sensitivity: paper_figures/wave_sensitivity.json   # Gear-5 and Verlet at 10 and 22.5 (stage wave_sensitivity)
+  paper_U:                   # paper, paragraph after Eq. (3), cm/s
+    "10.0": [-41.0, 2.0]
+    "15.0": [5.0, 9.0]
+    "18.7": [12.0, 11.0]
+    "22.5": [113.0, 4.0]
+accuracy:
+  note: >-
+    What has to be decided: whether U and dj/drho differ, at each (L, Delta, rho0). At L = 15,
+    Delta = 1 they differ by 15-40 cm/s (paper_figures/wave_velocity.md), so the errors must be a few
+    cm/s. Measured here: U to +-0.5-3 cm/s and the unbiased dj/drho to +-1-4 cm/s from 40 (seed, block)
+    units at L = 15 and 5 at L = 120 (errors grow where U is intermittent or the pattern weak).
+    Cost: 1 run of 15 s for every 120 cm of tube per rho0: (10 + 15 + 18.75 + 22.5 + 25) x 120 cm
+    x 4 lengths = 43,800 discs x 3e5 steps = 1.3e10 particle-steps, ~330 s of one core at the
+    engine's 4e7 particle-steps/s, i.e. ~3 min wall on 2 workers on a quiet machine (docs/kinetic_limit.md).
+out_dir: data/kinetic_limit
+figures_dir: paper_figures

@@ -1,0 +1,36 @@
+"""Stage kinetic_limit: does Eq. (3), U = dj/drho, hold in the MD, and at what scale? The matrix
+L x Delta x rho0 (kinwave.studies.hydrodynamic_limit) and our U(rho0) against the paper's, shape
+against scale (kinwave.studies.shape_vs_scale); docs/kinetic_limit.md."""
+
+import json
+from pathlib import Path
+
+import pandas as pd
+from omegaconf import DictConfig, OmegaConf
+
+from kinwave.pipeline.stage_wrapper import Outputs, stage
+from kinwave.render import kinetic_limit_figures
+from kinwave.studies import hydrodynamic_limit, shape_vs_scale
+
+
+@stage("kinetic_limit")
+def main(cfg: DictConfig, out: Outputs) -> None:
+    c = OmegaConf.to_container(cfg, resolve=True)
+    measure = {**c["measure"], "integrator": c["md"]["integrator"], "steady_cfg": c["steady"],
+               "waves_cfg": {k: c["waves"][k] for k in ("max_lag", "min_correlation", "modes", "mode_max_lag")}}
+    result = hydrodynamic_limit.study(c["md"], lengths=c["lengths"], region_sizes=c["region_sizes"], rho0s=c["rho0s"],
+                                      seeds_per_length=c["seeds_per_length"], base_seed=c["seed"],
+                                      workers=c["workers"], measure=measure, slope=c["slope"],
+                                      collapse_cfg=c["collapse"], n_sigma=c["n_sigma"])
+    result["shape"] = shape_vs_scale.study(pd.read_csv(c["shape"]["sweep_table"]).to_dict("records"),
+                                           json.loads(Path(c["shape"]["sensitivity"]).read_text()),
+                                           result["rows"], c["shape"]["paper_U"])
+    figs, data = Path(cfg.figures_dir), Path(cfg.out_dir)
+    out.json(data / "kinetic_limit.json", result)
+    out.text(figs / "kinetic_limit.csv", kinetic_limit_figures.table_csv(result["rows"]))
+    out.text(figs / "kinetic_limit.md", kinetic_limit_figures.markdown(result))
+    out.figure(figs / "kinetic_limit.png", kinetic_limit_figures.figure(result))
+
+
+if __name__ == "__main__":
+    main()
