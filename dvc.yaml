@@ -364,3 +364,39 @@ stages:
       - paper_figures/md_speed_vs_error.png.catalog.json:
           cache: false
   # <<< md_speed_vs_error
+  # >>> kinetic_limit
+  kinetic_limit:
+    # Does Eq. (3), U = dj/drho, hold in the MD, and at what scale? The matrix L x Delta x rho0 on a
+    # pool of 2 processes, and our U(rho0) against the paper's shape and scale (docs/kinetic_limit.md).
+    cmd: python stages/kinetic_limit.py out_dir=data/kinetic_limit figures_dir=paper_figures
+    deps:
+      - stages/kinetic_limit.py
+      - conf/kinetic_limit.yaml
+      - conf/md_sweep.yaml
+      - conf/md_run.yaml
+      - conf/analysis/steady.yaml
+      - conf/analysis/waves.yaml
+      - conf/base/hydra.yaml
+      - src/kinwave/md
+      - src/kinwave/analysis
+      - src/kinwave/studies
+      - src/kinwave/io
+      - src/kinwave/pipeline
+      - src/kinwave/render/kinetic_limit_figures.py
+      - paper_figures/wave_velocity.csv
+      - paper_figures/wave_sensitivity.json
+    outs:
+      - data/kinetic_limit
+      - paper_figures/kinetic_limit.csv:
+          cache: false
+      - paper_figures/kinetic_limit.csv.catalog.json:
+          cache: false
+      - paper_figures/kinetic_limit.md:
+          cache: false
+      - paper_figures/kinetic_limit.md.catalog.json:
+          cache: false
+      - paper_figures/kinetic_limit.png:
+          cache: false
+      - paper_figures/kinetic_limit.png.catalog.json:
+          cache: false
+  # <<< kinetic_limit
