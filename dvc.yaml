@@ -281,6 +281,8 @@ stages:
       - paper_figures/fig3_interfaces.png.catalog.json
       - paper_figures/fig4_contrast.png
       - paper_figures/fig4_contrast.png.catalog.json
+      - paper_figures/kinetic_limit.md
+      - paper_figures/kinetic_limit.md.catalog.json
     outs:
       - paper_figures/REPORT.md:
           cache: false

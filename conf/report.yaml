@@ -200,6 +200,10 @@ rows:
     config_keys: [closure.p_max]
     note: "The Bagnold closure does not fit our MD flux curve (bagnold.json: fit chi2/dof), so its U(rho_o) inherits that misfit; docs/bagnold.md."
 
+# Generated section files (Markdown written by a stage), included after the table as they are
+sections:
+  - paper_figures/kinetic_limit.md   # stage kinetic_limit: does U = dj/drho hold, at which scale
+
 figures:
   - name: "Fig. 1"
     file: paper_figures/fig1_fields.png

@@ -23,8 +23,9 @@ def main(cfg: DictConfig) -> None:
     specs = OmegaConf.to_container(cfg.rows, resolve=True)
     rows = [report.build_row(spec, root, float(cfg.agreement_sigma)) for spec in specs]  # type: ignore[union-attr]
     figures = [report.build_figure(spec, root) for spec in OmegaConf.to_container(cfg.figures, resolve=True)]  # type: ignore[union-attr]
+    sections = [report.section(root / p) for p in cfg.get("sections", [])]
     paths = [
-        safe_write.write_text(out / "REPORT.md", report.markdown(cfg.title, cfg.intro, rows, figures, out)),
+        safe_write.write_text(out / "REPORT.md", report.markdown(cfg.title, cfg.intro, rows, figures, out, sections)),
         safe_write.write_text(out / "REPORT.html", report.html_page(cfg.title, cfg.intro, rows, figures)),
         safe_write.write_json(out / "REPORT.json", {"agreement_sigma": cfg.agreement_sigma,
                                                 "rows": [asdict(r) for r in rows]}),

@@ -214,3 +214,13 @@ def test_report_stage_on_synthetic_outputs_of_every_declared_row(tmp_path):
         assert base64.b64encode((tmp_path / fig["file"]).read_bytes()).decode() in page
     side = json.loads((out / "REPORT.md.catalog.json").read_text())
     assert side["stage"] == "report" and side["config"]["rows"] == rows
+
+
+def test_generated_section_is_included_with_its_headings_one_level_down(tmp_path):
+    sec = tmp_path / "kinetic_limit.md"
+    sec.write_text("# Verdict\n\ntext with a # that is no heading\n\n## Detail\n")
+    text = report.section(sec)
+    assert text.splitlines()[0] == "## Verdict" and "### Detail" in text and "a # that" in text
+    md = report.markdown("T", "intro", [], [], tmp_path, [text])
+    assert md.index("## Verdict") < md.index("## Figures")
+    assert "Missing (absent.md not produced yet)" in report.section(tmp_path / "absent.md")

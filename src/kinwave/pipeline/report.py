@@ -221,12 +221,23 @@ def table(rows: list[Row]) -> tuple[list[str], list[list[str]]]:
     return header, body
 
 
-def markdown(title: str, intro: str, rows: list[Row], figures: list[Figure], out_dir: Path) -> str:
+def section(path: Path) -> str:
+    """A generated section file (Markdown written by a stage) for inclusion in the report: its
+    headings one level down, so that its title sits under the report's; a missing file says so."""
+    if not path.is_file():
+        return f"## {path.name}\n\nMissing ({path.name} not produced yet).\n"
+    return re.sub(r"^(#+) ", r"#\1 ", path.read_text(), flags=re.MULTILINE)
+
+
+def markdown(title: str, intro: str, rows: list[Row], figures: list[Figure], out_dir: Path,
+             sections: list[str] = ()) -> str:
     header, body = table(rows)
     esc = [[c.replace("|", "\\|") for c in cells] for cells in body]
     lines = [f"# {title}", "", intro, "", "| " + " | ".join(header) + " |",
              "| " + " | ".join("---" for _ in header) + " |"]
     lines += ["| " + " | ".join(cells) + " |" for cells in esc]
+    for text in sections:
+        lines += ["", text.rstrip("\n")]
     lines += ["", "## Figures", ""]
     for f in figures:
         lines.append(f"### {f.name}")
