@@ -234,17 +234,25 @@ def test_empty_region_in_binning_from_an_h5md_file(tmp_path: Path) -> None:
     assert np.all(np.isnan(back.velocity[:, 7]))
 
 
-def _travelling_fields_with_a_hole(speed: float, seed: int = 0) -> fields.Fields:
+def _travelling_fields_with_a_hole(speed: float, seed: int = 0, hole: bool = True) -> fields.Fields:
     """Counts of a density wave moving at ``speed`` over 15 regions of 1 cm, every 5 ms for 20 s,
-    except region 7, which is always empty (velocity NaN there)."""
+    except region 7, which is always empty (velocity NaN there) when ``hole``."""
     rng = np.random.default_rng(seed)
     t = np.arange(4000) * 5e-3
     k = np.arange(15)
     wave = 25 + 8 * np.cos(2 * np.pi * (k[None, :] + 0.5 - speed * t[:, None]) / 15)
     counts = rng.poisson(wave)
-    counts[:, 7] = 0
+    if hole:
+        counts[:, 7] = 0
     vel = np.where(counts > 0, -13.0 + rng.normal(0, 1, counts.shape) - 0.5 * (counts - 25), np.nan)
     return fields.Fields(t, counts, vel, 15.0, 1.0, {"dt": 5e-5})
+
+
+def _speed(f: fields.Fields) -> tuple[float, float, waves.BlockMeasurement]:
+    meas = waves.measure_blocks(f.density, 5e-3, 15.0, n_blocks=5, max_lag=0.4, min_correlation=0.1,
+                                modes=[1, 2], mode_max_lag=0.1)
+    u, u_err = waves.mean_and_error(meas.U)
+    return float(u), float(u_err), meas
 
 
 def test_empty_region_in_steady_flux_and_waves() -> None:
@@ -255,10 +263,13 @@ def test_empty_region_in_steady_flux_and_waves() -> None:
     # the empty region adds no density-0 point and no NaN to the curve
     assert curve.rho.min() > 0 and np.all(np.isfinite(curve.j))
     assert curve.n.sum() == int((part.counts > 0).sum())
-    meas = waves.measure_blocks(part.density, 5e-3, 15.0, n_blocks=5, max_lag=0.4, min_correlation=0.1,
-                                modes=[1, 2], mode_max_lag=0.1)
-    u, u_err = waves.mean_and_error(meas.U)
+    u, u_err, meas = _speed(part)
     assert np.all(np.isfinite(meas.U)) and np.all(np.isfinite(meas.mode_U))
-    # the hole is a fixed fluctuation that does not travel: it biases U towards 0, but only by
-    # its weight, 1 of 15 regions; measured 19.7 +- 0.1 for a true 20 cm/s (seed 0). Allowed: 10 %
-    assert abs(u - 20.0) < 2.0
+    # control, the same wave without the hole: tracking recovers 20 cm/s to its sub-region
+    # interpolation bias (measured 19.95-19.99, block errors 0.013-0.028, seeds 0-5): allowed 1.5 %,
+    # so a 5 % error in U fails here
+    u0, u0_err, _ = _speed(_travelling_fields_with_a_hole(speed=20.0, hole=False))
+    assert abs(u0 - 20.0) < 0.3 and u0_err < 0.05
+    # the hole is a fixed fluctuation that does not travel: its weight, 1 of 15 regions, shifts the
+    # peak by a few per cent (measured +0.38..+0.49 cm/s = 2 %, seeds 0-7); allowed: 0 to 4 %
+    assert 0 < u - u0 < 0.04 * 20.0

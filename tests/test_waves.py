@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from kinwave.analysis import waves
+from kinwave.analysis import fields, flux, kinetic_limit, waves
 
 L, N_REG, DT = 15.0, 15, 5e-3
 
@@ -62,3 +62,46 @@ def test_bad_input():
         waves.track_peak(_travelling(1.0), DT, 1.0, max_lag=1e-3, min_correlation=0.2)
     with pytest.raises(ValueError, match="no fluctuations"):
         waves.track_peak(np.ones((100, 15)), DT, 1.0, max_lag=0.05, min_correlation=0.2)
+
+
+def _rigid_particles(speed, length=12.0, width=0.8, rho0=20.0, amp=6.0, n_t=2000, dt=DT, seed=0):
+    """Trajectory of N = rho0 W L discs carried rigidly at ``speed`` (all v_y = speed): their
+    density rho0 + amp cos(2 pi y / L) travels at ``speed`` exactly. Positions (T, N, 2)."""
+    rng = np.random.default_rng(seed)
+    n = int(round(rho0 * width * length))
+    grid = np.linspace(0, length, 4001)
+    cdf = grid / length + amp / (rho0 * 2 * np.pi) * np.sin(2 * np.pi * grid / length)
+    y0 = np.interp((np.arange(n) + rng.uniform(0, 1, n)) / n, cdf, grid)  # stratified draw from rho
+    t = np.arange(n_t) * dt
+    pos = np.empty((n_t, n, 2))
+    pos[:, :, 0] = rng.uniform(0.1, width - 0.1, n)
+    pos[:, :, 1] = np.mod(y0[None, :] + speed * t[:, None], length)
+    vel = np.zeros_like(pos)
+    vel[:, :, 1] = speed
+    return t, pos, vel
+
+
+@pytest.mark.parametrize("speed", [-23.0, 37.0])
+def test_speed_and_flux_through_the_binning_with_regions_and_width_not_1(speed):
+    # 8 regions of 1.5 cm in a tube 0.8 cm wide: a region length or area error cannot cancel
+    t, pos, vel = _rigid_particles(speed)
+    f = fields.from_trajectory(t, pos, vel, length=12.0, width=0.8, n_regions=8, sample_interval=DT)
+    assert f.region_area == pytest.approx(1.2)
+    meas = waves.measure_blocks(f.density, f.sample_interval, f.length, n_blocks=5, max_lag=0.2,
+                                min_correlation=0.2, modes=[1, 2], mode_max_lag=0.1)
+    # a rigid pattern: U to the sub-region interpolation bias of the track (< 0.5 cm/s + 1 %); a
+    # 5 % error in the region length or U (1.2-1.9 cm/s) fails
+    assert meas.U.mean() == pytest.approx(speed, abs=0.5 + 0.01 * abs(speed))
+    assert meas.mode_U[:, 0].mean() == pytest.approx(speed, rel=0.01)
+    # every disc moves at `speed`: j(rho) = rho * speed at densities count / (1.5 x 0.8)
+    curve = flux.flux_density(f, n_blocks=5)
+    np.testing.assert_allclose(curve.rho * f.region_area, np.round(curve.rho * f.region_area), atol=1e-9)
+    np.testing.assert_allclose(curve.j, curve.rho * speed, rtol=1e-12)
+    # continuity: the long-wave flux/density ratio is the mode's phase speed, here exactly U
+    half = fields.from_trajectory(t, pos, vel, length=12.0, width=0.8, n_regions=16, sample_interval=DT)
+    rf = kinetic_limit.from_half_binned(half.counts, half.velocity, length=12.0, width=0.8)
+    np.testing.assert_allclose(rf.density, f.density)
+    est = kinetic_limit.estimates(kinetic_limit.moments(rf, lag=2, modes=[1]), n_modes=1,
+                                  region_length=1.5, length=12.0)
+    assert est["mode_ratio_0"] == pytest.approx(speed, rel=1e-9)
+    assert est["v_mean"] == pytest.approx(speed, rel=1e-12)
