@@ -1,8 +1,9 @@
 """The reduced MD scene of the analysis reference tests and the chain that runs it through the
 stages (md_run -> bin_fields -> flux_density, and wave_velocity on the same trajectory).
 
-Reduced scene: L = 6 cm (6 regions of 1 cm^2, W = 1 as the paper), rho0 = 15 (N = 90), the paper's
-grains and dt; one run of a few seconds takes ~1-2 s of CPU. Used by
+Reduced scene: L = 7.5 cm, W = 1.2 cm, 5 regions of 1.5 cm (area 1.8 cm^2: neither the region
+length nor its area is 1, so a unit error in either shows), rho0 = 15 (N = 135), the paper's grains
+and dt; one run of a few seconds takes ~1-2 s of CPU. Used by
 tests/test_analysis_reference.py (short run) and tests/reference/make_analysis_reduced.py (the long
 run whose values are stored as the reference).
 """
@@ -18,9 +19,9 @@ from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 RHO0 = 15.0
-SCENE = ["md.tube.length=6.0", "fields.n_regions=6", "waves.modes=[1,2]"]
-MD_SCENE = ["tube.length=6.0"]
-MIN_N = 200   # j(rho) points compared: those behind >= 200 (region, time) samples (a 10 s run has 12000)
+SCENE = ["md.tube.length=7.5", "md.tube.width=1.2", "fields.n_regions=5", "waves.modes=[1,2]"]
+MD_SCENE = ["tube.length=7.5", "tube.width=1.2"]
+MIN_N = 200   # j(rho) points compared: those behind >= 200 (region, time) samples (a 10 s run has 10000)
 
 
 def _run(stage: str, args: list[str], cwd: Path) -> None:
@@ -41,7 +42,7 @@ def run_chain(work: Path, *, duration: float, seed: int, in_process: bool = Fals
     md = work / "md"
     _run("md_run", [f"rho0={RHO0}", f"seed={seed}", f"duration={duration}", *MD_SCENE, f"out_dir={md}"], ROOT)
     traj = md / "trajectory.h5"
-    _run("bin_fields", [f"trajectory={traj}", "fields.n_regions=6", "fig1.t_end=1.0",
+    _run("bin_fields", [f"trajectory={traj}", "fields.n_regions=5", "fig1.t_end=1.0",
                         f"out_dir={work / 'bf'}", f"figures_dir={work / 'bf'}"], ROOT)
     _run("flux_density", [f"fields_file={work / 'bf' / 'fields.h5'}", "flux.n_blocks=10",
                           f"out_dir={work / 'fd'}", f"figures_dir={work / 'fd'}"], ROOT)

@@ -47,6 +47,9 @@ def test_flux_points_match_long_run(short_run):
     ref = REFERENCE["values"]["flux_points"]
     shared = set(ref) & set(short_run["flux_points"])
     assert shared, "the best-sampled densities of the short and the long run do not overlap"
+    # densities are counts per region area, 1.5 cm x 1.2 cm (not 1: a count*area slip shows)
+    for rho in short_run["flux_points"]:
+        assert float(rho) * 1.8 == pytest.approx(round(float(rho) * 1.8), abs=1e-9), rho
     for rho in shared:
         a, b = short_run["flux_points"][rho], ref[rho]
         assert a["j"] < 0  # downward flow
