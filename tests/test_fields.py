@@ -89,3 +89,19 @@ def test_save_load_roundtrip(tmp_path):
     np.testing.assert_array_equal(g.counts, f.counts)
     np.testing.assert_array_equal(np.isnan(g.velocity), np.isnan(f.velocity))
     assert g.length == L and g.width == W
+
+
+def test_regions_of_1_5_cm_in_a_tube_0_8_cm_wide():
+    # 10 regions of 1.5 cm, area 1.2 cm^2: hand counts, densities count / 1.2, region centres
+    ys = [0.2, 1.49, 1.5, 4.4, 14.99]
+    pos = np.stack([np.full(len(ys), 0.4), ys], -1)[None]
+    vel = np.stack([np.zeros(len(ys)), [-10.0, -20.0, 4.0, 1.0, -2.0]], -1)[None]
+    f = fields.bin_fields(np.array([0.0]), pos, vel, length=L, width=0.8, n_regions=10)
+    expected = np.zeros(10, int)
+    expected[[0, 1, 2, 9]] = [2, 1, 1, 1]
+    np.testing.assert_array_equal(f.counts[0], expected)
+    np.testing.assert_allclose(f.density[0], expected / 1.2)
+    np.testing.assert_allclose(f.region_centres[:3], [0.75, 2.25, 3.75])
+    assert f.velocity[0, 0] == pytest.approx(-15.0)
+    # the centre-of-mass velocity weighs regions by their counts: (-10 - 20 + 4 + 1 - 2) / 5
+    assert f.centre_of_mass_velocity()[0] == pytest.approx(-27 / 5)
