@@ -28,9 +28,11 @@ rho dv/drho. Three estimators that the noise does not bias:
   replaced (the grains have moved on) while the long-wave part persists:
   ``J'_IV = Cov(j(t), rho(t + tau)) / Cov(rho(t), rho(t + tau))``;
 - the long-wave Fourier ratio ``Re<j_m rho_m*> / <|rho_m|^2>`` of mode m (wavelength L/m). By mass
-  conservation (d rho_m/dt = -i q_m j_m) this ratio is *identically* the mode's phase speed: it
-  checks U and the flux bookkeeping (a region length or area wrong by 5 % breaks it), but it is not
-  an independent test of Eq. (3).
+  conservation (d rho_m/dt = -i q_m j_m) it is the *instantaneous* phase speed of the mode, which
+  mixes the travelling wave with the counting noise that falls into mode m (white noise: n sigma_e^2
+  of its power, n regions) and is carried at vbar: ratio = vbar + lambda_m (U_m - vbar) with
+  lambda_m = 1 - n sigma_e^2 / <|rho_m|^2>. The corrected ratio, vbar + (ratio - vbar) / lambda_m,
+  is the wave's speed if the dilution model holds; the raw one checks U and the flux bookkeeping.
 
 The noise variance of independent random placement, for comparison: N = rho_o W L discs placed
 independently give a binomial count, Var(rho) = rho_o (1 - Delta/L) / (Delta W); discs that exclude
@@ -149,8 +151,13 @@ def estimates(m: np.ndarray, *, n_modes: int, region_length: float, length: floa
            "slope_eiv": (cov - vbar * noise) / (var - noise), "slope_iv": iv_num / iv_den,
            "iv_correlation": iv_den / var}
     tail = m[len(MOMENTS):]
+    n_regions = k["n"] / k["n_t"]
     for i in range(n_modes):
-        out[f"mode_ratio_{i}"] = tail[2 * i] / tail[2 * i + 1]
+        ratio = tail[2 * i] / tail[2 * i + 1]
+        lam = 1.0 - n_regions * noise / (tail[2 * i + 1] / k["n_t"])
+        out[f"mode_ratio_{i}"] = ratio
+        out[f"mode_lambda_{i}"] = lam
+        out[f"mode_ratio_corrected_{i}"] = vbar + (ratio - vbar) / lam
     return out
 
 

@@ -14,7 +14,8 @@ COLUMNS = ("L", "region_size", "rho0", "N", "seeds", "U", "U_err", "v_mean", "v_
            "djdrho_iv", "djdrho_iv_err", "djdrho_background", "djdrho_background_err",
            "z_conditional", "z_eiv", "z_iv", "z_background", "U_over_conditional", "U_over_eiv",
            "var_rho", "noise_var", "binomial_var", "lambda_noise", "lambda_measured", "lambda_measured_ols", "iv_lag", "iv_correlation",
-           "mode1_U", "mode1_ratio", "mode1_ratio_err", "steady_state_time_max")
+           "mode1_U", "mode1_U_err", "mode1_ratio", "mode1_ratio_err", "mode1_lambda", "mode1_ratio_corrected",
+           "mode1_ratio_corrected_err", "steady_state_time_max")
 LABELS = {"conditional": "conditional <v|ρ> (paper)", "eiv": "errors in variables", "iv": "instrument ρ(t+τ)",
           "background": "homogeneous J(ρ0) = ρ0 v̄"}
 

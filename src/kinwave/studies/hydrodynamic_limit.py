@@ -149,6 +149,8 @@ def pool_point(runs: list[dict[str, Any]], size: str, *, modes: Sequence[int], h
     for i, m in enumerate(modes):
         row[f"mode{m}_U"], row[f"mode{m}_U_err"] = float(mode_u[i]), float(mode_err[i])
         row[f"mode{m}_ratio"], row[f"mode{m}_ratio_err"] = est[f"mode_ratio_{i}"]
+        row[f"mode{m}_ratio_corrected"], row[f"mode{m}_ratio_corrected_err"] = est[f"mode_ratio_corrected_{i}"]
+        row[f"mode{m}_lambda"] = est[f"mode_lambda_{i}"][0]
     # the dilution the data show, (s_cond - vbar) / (U - vbar), beside the one the noise predicts
     row["lambda_measured"] = float((s_cond[0] - row["v_mean"]) / (u - row["v_mean"]))
     row["lambda_measured_ols"] = float((row["djdrho_ols"] - row["v_mean"]) / (u - row["v_mean"]))

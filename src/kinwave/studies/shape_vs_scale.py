@@ -77,9 +77,26 @@ def study(sweep_rows: list[Mapping[str, Any]], sensitivity: Mapping[str, Any], m
     # the matrix runs 18.75 (0.75 x 25) where the paper writes 18.7: compared under the paper's key
     mat = {("18.7" if abs(r["rho0"] - 18.75) < 1e-9 else f"{r['rho0']:.1f}"): (r["U"], r["U_err"])
            for r in matrix_rows if r["L"] == 15.0 and abs(r["region_size"] - 1.0) < 1e-9}
+    sets = [compare(sweep, paper, "sweep, Verlet, 4 seeds x 15 s, rho0 = 18.7 (N = 280)"),
+            compare(variants["baseline"], paper, "sensitivity study, Verlet, 2 seeds x 16 s"),
+            compare(variants["gear5"], paper, "sensitivity study, Gear-5, 2 seeds x 16 s"),
+            compare({k: v for k, v in mat.items() if k in paper}, paper,
+                    "this matrix, L = 15, Delta = 1, Verlet, rho0 = 18.75 (N = 281)")]
+    for s in sets:
+        if "r" in s:
+            s["z_r"] = (s["r"] - pr[0]) / math.hypot(s["r_err"], pr[1])
+    both = [s for s in (sweep, mat) if "18.7" in s]
     return {"paper_r": pr[0], "paper_r_err": pr[1], "paper_U": {k: list(v) for k, v in paper.items()},
-            "sets": [compare(sweep, paper, "sweep, Verlet, 4 seeds x 15 s, rho0 = 18.7 (N = 280)"),
-                     compare(variants["baseline"], paper, "sensitivity study, Verlet, 2 seeds x 16 s"),
-                     compare(variants["gear5"], paper, "sensitivity study, Gear-5, 2 seeds x 16 s"),
-                     compare({k: v for k, v in mat.items() if k in paper}, paper,
-                             "this matrix, L = 15, Delta = 1, Verlet, rho0 = 18.75 (N = 281)")]}
+            "sets": sets, "n_18_7": n_for_paper_density(18.7, 0.75, 25.0, 15.0),
+            "U_18_7_sweep_minus_matrix": (both[0]["18.7"][0] - both[1]["18.7"][0],
+                                          math.hypot(both[0]["18.7"][1], both[1]["18.7"][1])) if len(both) == 2 else None}
+
+
+def n_for_paper_density(rho0_printed: float, fraction: float, rho_scene: float, area: float) -> dict[str, Any]:
+    """Which N the paper's 18.7 stands for: ``fraction`` x ``rho_scene`` (0.75 x 25 = 18.75) against
+    the printed value, each as N = round(rho0 W L) discs in a tube of ``area`` W L."""
+    exact = fraction * rho_scene
+    n_printed, n_exact = int(round(rho0_printed * area)), int(round(exact * area))
+    return {"printed": rho0_printed, "fraction_of_scene": fraction, "exact": exact,
+            "N_printed": n_printed, "N_exact": n_exact, "rho_printed_N": n_printed / area,
+            "rho_exact_N": n_exact / area}
