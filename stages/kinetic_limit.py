@@ -25,6 +25,7 @@ def main(cfg: DictConfig, out: Outputs) -> None:
     result["shape"] = shape_vs_scale.study(pd.read_csv(c["shape"]["sweep_table"]).to_dict("records"),
                                            json.loads(Path(c["shape"]["sensitivity"]).read_text()),
                                            result["rows"], c["shape"]["paper_U"])
+    result["conclusions"] = hydrodynamic_limit.conclusions(result)
     figs, data = Path(cfg.figures_dir), Path(cfg.out_dir)
     out.json(data / "kinetic_limit.json", result)
     out.text(figs / "kinetic_limit.csv", kinetic_limit_figures.table_csv(result["rows"]))
