@@ -44,7 +44,7 @@ def test_outputs_one_row_per_length_size_and_density(tiny):
             assert r[key] != "", key
     assert {int(r["N"]) for r in rows} == {150, 281, 338}  # 18.75 x 15 = 281.25: N = 281
     text = (out / "kinetic_limit.md").read_text()
-    assert text.startswith("# Does Eq. (3)") and "## 1. Shape against scale" in text
+    assert text.startswith("# Does Eq. (3)") and "## Verdict" in text and "## Shape against scale" in text
 
 
 def test_noise_below_variance_sub_poissonian_when_dense_and_correction_away_from_the_flow(tiny):
