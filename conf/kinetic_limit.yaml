@@ -33,6 +33,11 @@ slope:                       # the conditional dj/drho at rho0 (kinwave.analysis
   half_width: 3.0            # cm^-2, as the wave-velocity table
   half_width_steps: 2.5      # ... at least 2.5 density steps 1/(Delta W) (>= 4 points at Delta = 0.5)
   min_samples: 50
+  min_reliability: 0.3       # errors in variables only where the noise is < 70 % of Var(rho): it divides
+                             # by 1 - noise/Var, so below 0.3 it triples the errors and any error of the
+                             # noise model (rho0 = 25 near packing: 0.07, slopes of 600 cm/s)
+  min_instrument: 0.3        # instrument only where Cov(rho(t), rho(t + tau)) / Var(rho) >= 0.3 (weaker:
+                             # the full run gave slopes of -129 +- 126 at 0.02)
 collapse:                    # chi2/dof of one cubic j(rho) through every rho0's points within half_width
   half_width: 3.0
   degree: 3

@@ -39,9 +39,11 @@ def test_outputs_one_row_per_length_size_and_density(tiny):
     assert sorted((float(r["region_size"]), float(r["rho0"])) for r in rows) == \
         sorted((d, r) for d in (1.0, 3.0) for r in (10.0, 18.75, 22.5))
     for r in rows:
-        for key in ("U", "U_err", "v_mean", "djdrho_conditional", "djdrho_eiv", "djdrho_iv", "djdrho_background",
-                    "z_conditional", "z_eiv", "seeds"):
+        for key in ("U", "U_err", "v_mean", "djdrho_conditional", "djdrho_background", "z_conditional", "seeds"):
             assert r[key] != "", key
+        # left out only where the config's reliability thresholds say so (0.3 both)
+        assert r["djdrho_eiv"] != "" or float(r["lambda_noise"]) < 0.3
+        assert r["djdrho_iv"] != "" or float(r["iv_correlation"]) < 0.3
     assert {int(r["N"]) for r in rows} == {150, 281, 338}  # 18.75 x 15 = 281.25: N = 281
     text = (out / "kinetic_limit.md").read_text()
     assert text.startswith("# Does Eq. (3)") and "## Verdict" in text and "## Shape against scale" in text

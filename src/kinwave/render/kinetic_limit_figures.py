@@ -74,6 +74,12 @@ def _pm(v: float, e: float, d: int = 1) -> str:
     return "n/a" if v is None or not np.isfinite(v) else f"{v:.{d}f} ± {e:.{d}f}"
 
 
+def _pmz(r: dict[str, Any], estimator: str) -> str:
+    """'value ± error (z)' of one estimator in a row, 'n/a' where it is left out."""
+    v, e, z = r[f"djdrho_{estimator}"], r[f"djdrho_{estimator}_err"], r[f"z_{estimator}"]
+    return _pm(v, e) + (f" ({z:+.1f})" if np.isfinite(z) else "")
+
+
 def _fit(f: dict[str, Any] | None) -> str:
     """'s ± err | chi2/dof (dof)' of a scale fit, two cells."""
     return "n/a | n/a" if f is None else f"{_pm(f['s'], f['s_err'], 2)} | {f['chi2_dof']:.1f} ({f['dof']} dof)"
@@ -106,6 +112,11 @@ def markdown(result: dict[str, Any]) -> str:
         by_l = ", ".join(f"L={float(k):g}: {x[0]}/{x[1]}" for k, x in a["by_length"].items())
         lines.append(f"| {LABELS[e]} | {a['all'][0]}/{a['all'][1]} | {a['delta_1'][0]}/{a['delta_1'][1]} "
                      f"| {by_l} | {a['median_abs_z']:.1f} |")
+    lines += ["", "### Against the tube length, regions of ≈ 1 cm: U and the dj/dρ no noise biases, cm/s (z in brackets)", "",
+              "| ρ0 | L | U | errors in variables | instrument | conditional | v̄ |", "|---|---|---|---|---|---|---|"]
+    for r in sorted((r for r in result["rows"] if abs(r["region_size"] - 1.0) < 0.2), key=lambda r: (r["rho0"], r["L"])):
+        lines.append(f"| {r['rho0']:g} | {r['L']:g} | {_pm(r['U'], r['U_err'])} | {_pmz(r, 'eiv')} "
+                     f"| {_pmz(r, 'iv')} | {_pmz(r, 'conditional')} | {r['v_mean']:.1f} |")
     lines += ["", "### The paper's scale (L = 15 cm, 1-cm regions): U against each dj/dρ, cm/s", "",
               "| ρ0 | U | v̄ | conditional (paper's method) | errors in variables | instrument | J(ρ0) = ρ0 v̄ "
               "| dilution (s − v̄)/(U − v̄), s conditional / OLS | predicted 1 − σ²_noise/Var ρ |",

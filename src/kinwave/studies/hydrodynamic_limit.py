@@ -120,8 +120,14 @@ def _z(u: tuple[float, float], s: tuple[float, float]) -> tuple[float, float]:
 
 
 def pool_point(runs: list[dict[str, Any]], size: str, *, modes: Sequence[int], half_width: float,
-               half_width_steps: float, min_samples: int) -> dict[str, Any]:
-    """One row of the matrix (one L, Delta, rho0) from its seeds' runs (no background slope yet)."""
+               half_width_steps: float, min_samples: int, min_reliability: float,
+               min_instrument: float) -> dict[str, Any]:
+    """One row of the matrix (one L, Delta, rho0) from its seeds' runs (no background slope yet).
+
+    The errors-in-variables slope is left out (NaN) where the noise leaves a reliability
+    1 - sigma_e^2/Var(rho) below ``min_reliability`` (the correction would divide by it), the
+    instrument's where its correlation with the density, Cov(rho(t), rho(t+tau))/Var(rho), is below
+    ``min_instrument`` (a weak instrument: the ratio's error is no longer Gaussian)."""
     meas = [r["by_region_size"][size] for r in runs]
     L, rho0, width = runs[0]["L"], runs[0]["rho0"], runs[0]["W"]
     region_length = meas[0]["region_length"]
@@ -152,6 +158,10 @@ def pool_point(runs: list[dict[str, Any]], size: str, *, modes: Sequence[int], h
         row[f"mode{m}_ratio_corrected"], row[f"mode{m}_ratio_corrected_err"] = est[f"mode_ratio_corrected_{i}"]
         row[f"mode{m}_lambda"] = est[f"mode_lambda_{i}"][0]
     # the dilution the data show, (s_cond - vbar) / (U - vbar), beside the one the noise predicts
+    if not row["lambda_noise"] >= min_reliability:
+        row["djdrho_eiv"], row["djdrho_eiv_err"] = float("nan"), float("nan")
+    if not row["iv_correlation"] >= min_instrument:
+        row["djdrho_iv"], row["djdrho_iv_err"] = float("nan"), float("nan")
     row["lambda_measured"] = float((s_cond[0] - row["v_mean"]) / (u - row["v_mean"]))
     row["lambda_measured_ols"] = float((row["djdrho_ols"] - row["v_mean"]) / (u - row["v_mean"]))
     row["curve"] = curve.as_dict()
@@ -292,6 +302,17 @@ def conclusions(result: Mapping[str, Any]) -> list[str]:
         lines.append(f"- **{name}**: holds in {agree[e]['all'][0]} of {agree[e]['all'][1]} rows "
                      f"({agree[e]['delta_1'][0]} of {agree[e]['delta_1'][1]} at Δ ≈ 1 cm); median |z| "
                      f"by L = {', '.join(f'{L:g}' for L in lengths)} cm: {by_l}.")
+    one_cm = [r for r in rows if abs(r["region_size"] - 1.0) < 0.2]
+    for rho0 in sorted({r["rho0"] for r in one_cm}):
+        g = sorted((r for r in one_cm if r["rho0"] == rho0), key=lambda r: r["L"])
+        ok = [f"{r['L']:g}" for r in g if any(abs(r[f"z_{e}"]) <= n for e in ("eiv", "iv"))]
+        tubes = ", ".join(f"{r['L']:g}" for r in g)
+        lines.append(f"- ρ0 = {rho0:g}, Δ ≈ 1 cm: U = " + ", ".join(f"{r['U']:.1f} ± {r['U_err']:.1f}" for r in g)
+                     + f" at L = {tubes}; errors in variables / instrument z = "
+                     + ", ".join(" / ".join(f"{r[f'z_{e}']:+.1f}" if np.isfinite(r[f"z_{e}"]) else "n/a"
+                                            for e in ("eiv", "iv")) for r in g)
+                     + (f"; Eq. (3) holds (|z| ≤ {n:g} for one of them) at L = {', '.join(ok)}." if ok
+                        else "; Eq. (3) holds at no L."))
     bias = v["paper_scale_bias"]
     if bias:
         lines.append("- **What a 1-cm region measures (L = 15)**: the conditional slope lies between v̄ and U: "
@@ -301,7 +322,7 @@ def conclusions(result: Mapping[str, Any]) -> list[str]:
                          f"{b['lambda_noise']:.2f}" for b in bias)
                      + ". Bias of the paper's estimator, conditional − errors-in-variables dj/dρ: " + ", ".join(
                          f"{b['conditional'] - b['eiv']:+.1f} ± {math.hypot(b['conditional_err'], b['eiv_err']):.1f}"
-                         for b in bias) + " cm/s.")
+                         if np.isfinite(b["eiv"]) else "n/a" for b in bias) + " cm/s.")
     col = [c for c in result["collapse"] if np.isfinite(c["chi2_dof_conditional"])]
     if col:
         lines.append(f"- **One j(ρ)?** χ²/dof of one cubic through every ρ0's j(ρ): conditional "
