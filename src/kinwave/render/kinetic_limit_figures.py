@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-COLUMNS = ("L", "region_size", "rho0", "N", "seeds", "U", "U_err", "v_mean", "v_mean_err",
+COLUMNS = ("L", "region_size_nominal", "region_size", "rho0", "N", "seeds", "U", "U_err", "v_mean", "v_mean_err",
            "djdrho_conditional", "djdrho_conditional_err", "djdrho_eiv", "djdrho_eiv_err",
            "djdrho_iv", "djdrho_iv_err", "djdrho_background", "djdrho_background_err",
            "z_conditional", "z_eiv", "z_iv", "z_background", "U_over_conditional", "U_over_eiv",
@@ -32,10 +32,11 @@ def table_csv(rows: list[dict[str, Any]]) -> str:
 
 def figure(result: dict[str, Any]) -> Figure:
     """z = (U - dj/drho)/sigma (top) and U/(dj/drho) (bottom) against L, one column per rho0, one
-    colour per region size; solid: conditional, dashed: errors in variables, dotted: instrument."""
+    colour per nominal region size (the nearest whole number of regions in L: 1.875 cm for 2 cm at
+    L = 15); solid: conditional, dashed: errors in variables, dotted: instrument."""
     rows = result["rows"]
     rho0s = sorted({r["rho0"] for r in rows})
-    sizes = sorted({round(r["region_size"], 3) for r in rows})
+    sizes = sorted({r["region_size_nominal"] for r in rows})
     fig = Figure(figsize=(3.0 * len(rho0s), 6.4), layout="constrained")
     axes = fig.subplots(2, len(rho0s), sharex=True, squeeze=False)
     colours = {s: c for s, c in zip(sizes, ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple",
@@ -43,14 +44,14 @@ def figure(result: dict[str, Any]) -> Figure:
     styles = {"conditional": "-", "eiv": "--", "iv": ":"}
     for col, rho0 in enumerate(rho0s):
         for size in sizes:
-            sel = sorted((r for r in rows if r["rho0"] == rho0 and round(r["region_size"], 3) == size),
+            sel = sorted((r for r in rows if r["rho0"] == rho0 and r["region_size_nominal"] == size),
                          key=lambda r: r["L"])
             x = [r["L"] for r in sel]
             for e, ls in styles.items():
                 axes[0, col].plot(x, [r[f"z_{e}"] for r in sel], ls, marker="o", ms=3, color=colours[size],
                                   label=f"Δ = {size:g} cm, {e}" if col == 0 else None)
                 axes[1, col].plot(x, [r[f"U_over_{e}"] for r in sel], ls, marker="o", ms=3, color=colours[size])
-        bg = sorted((r for r in rows if r["rho0"] == rho0 and round(r["region_size"], 3) == sizes[0]),
+        bg = sorted((r for r in rows if r["rho0"] == rho0 and r["region_size_nominal"] == sizes[0]),
                     key=lambda r: r["L"])
         axes[0, col].plot([r["L"] for r in bg], [r["z_background"] for r in bg], "k-.", marker="s", ms=3,
                           label="J(ρ0) = ρ0 v̄ of the runs" if col == 0 else None)

@@ -220,7 +220,7 @@ def pool(runs: list[dict[str, Any]], *, region_sizes: Sequence[float], modes: Se
     for key in sorted({(r["L"], r["rho0"]) for r in steady_runs}):
         group = [r for r in steady_runs if (r["L"], r["rho0"]) == key]
         for size in region_sizes:
-            rows.append(pool_point(group, str(size), modes=modes, **slope))
+            rows.append({"region_size_nominal": float(size), **pool_point(group, str(size), modes=modes, **slope)})
     add_background(rows)
     return {"rows": rows, "collapse": collapse(rows, min_samples=slope["min_samples"], **collapse_cfg)}
 
