@@ -54,10 +54,12 @@ accuracy:
   note: >-
     What has to be decided: whether U and dj/drho differ, at each (L, Delta, rho0). At L = 15,
     Delta = 1 they differ by 15-40 cm/s (paper_figures/wave_velocity.md), so the errors must be a few
-    cm/s. Measured here: U to +-0.5-3 cm/s and the unbiased dj/drho to +-1-4 cm/s from 40 (seed, block)
-    units at L = 15 and 5 at L = 120 (errors grow where U is intermittent or the pattern weak).
+    cm/s. Measured (full matrix): U to +-0.3-2 cm/s (+-9 at rho0 = 18.75, L = 60, where the pattern
+    is intermittent near the zero of U) and the unbiased dj/drho to +-0.1-4 cm/s, from 40 (seed, block)
+    units at L = 15 and 5 at L = 120; the differences to resolve at the paper's scale are 5-40 cm/s.
     Cost: 1 run of 15 s for every 120 cm of tube per rho0: (10 + 15 + 18.75 + 22.5 + 25) x 120 cm
     x 4 lengths = 43,800 discs x 3e5 steps = 1.3e10 particle-steps, ~330 s of one core at the
-    engine's 4e7 particle-steps/s, i.e. ~3 min wall on 2 workers on a quiet machine (docs/kinetic_limit.md).
+    engine's 4e7 particle-steps/s; measured 699 s CPU in all (17 min wall on one core of the loaded
+    machine), i.e. ~6 min wall on 2 workers on a quiet machine (docs/kinetic_limit.md).
 out_dir: data/kinetic_limit
 figures_dir: paper_figures
