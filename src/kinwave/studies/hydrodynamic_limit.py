@@ -315,8 +315,9 @@ def conclusions(result: Mapping[str, Any]) -> list[str]:
                         else "; Eq. (3) holds at no L."))
     bias = v["paper_scale_bias"]
     if bias:
-        lines.append("- **What a 1-cm region measures (L = 15)**: the conditional slope lies between v̄ and U: "
-                     "dilution (s_OLS − v̄)/(U − v̄) = " + ", ".join(
+        between = [f"{b['rho0']:g}" for b in bias if min(b["v_mean"], b["U"]) < b["conditional"] < max(b["v_mean"], b["U"])]
+        lines.append("- **What a 1-cm region measures (L = 15)**: the conditional slope lies between v̄ and U at ρ0 = "
+                     + (", ".join(between) or "none") + "; dilution (s_OLS − v̄)/(U − v̄) = " + ", ".join(
                          f"{b['lambda_measured_ols']:.2f} (ρ0 = {b['rho0']:g})" for b in bias)
                      + "; the counting noise predicts 1 − σ²_noise/Var ρ = " + ", ".join(
                          f"{b['lambda_noise']:.2f}" for b in bias)
