@@ -399,6 +399,52 @@ stages:
           cache: false
       - paper_figures/fig4_contrast.pdf:
           cache: false
+  # Does Eq. (3), U = dj/drho, hold in the MD, and at what scale? The matrix L x Delta x rho0 on a
+  # pool of 2 processes, and our U(rho0) against the paper's shape and scale (docs/kinetic_limit.md).
+  kinetic_limit:
+    cmd: python stages/kinetic_limit.py out_dir=data/kinetic_limit figures_dir=paper_figures
+    deps:
+      - stages/kinetic_limit.py
+      - conf/kinetic_limit.yaml
+      - conf/base
+      - src/kinwave/__init__.py
+      - src/kinwave/numba_cache.py
+      - src/kinwave/io
+      - src/kinwave/pipeline
+      - paper_figures/wave_velocity.csv
+      - paper_figures/wave_sensitivity.json
+      - conf/analysis/steady.yaml
+      - conf/analysis/waves.yaml
+      - conf/md_run.yaml
+      - conf/md_sweep.yaml
+      - conf/paper.yaml
+      - src/kinwave/analysis
+      - src/kinwave/md
+      - src/kinwave/render
+      - src/kinwave/studies
+    params:
+      - conf/kinetic_limit.yaml:
+          - seed
+          - lengths
+          - region_sizes
+          - rho0s
+          - seeds_per_length
+          - md
+          - waves
+          - measure
+          - slope
+          - collapse
+          - n_sigma
+    outs:
+      - data/kinetic_limit
+      - paper_figures/kinetic_limit.csv:
+          cache: false
+      - paper_figures/kinetic_limit.md:
+          cache: false
+      - paper_figures/kinetic_limit.png:
+          cache: false
+      - paper_figures/kinetic_limit.catalog.json:
+          cache: false
   report:
     # The replication report: every row of conf/report.yaml filled from the outputs below.
     cmd: python stages/report.py out_dir=data/report figures_dir=paper_figures
@@ -430,6 +476,9 @@ stages:
       - paper_figures/wave_sensitivity.catalog.json
       - paper_figures/md_speed_vs_error.catalog.json
       - paper_figures/bin_fields.catalog.json
+      - paper_figures/kinetic_limit.md
+      - paper_figures/kinetic_limit.png
+      - paper_figures/kinetic_limit.catalog.json
     params:
       - conf/report.yaml:
           - agreement_sigma

@@ -23,7 +23,8 @@ def main(cfg: DictConfig, out: Outputs) -> None:
     rows = [report.build_row(spec, root, float(cfg.agreement_sigma))
             for spec in OmegaConf.to_container(cfg.rows, resolve=True)]  # type: ignore[union-attr]
     figures = [report.build_figure(spec, root) for spec in OmegaConf.to_container(cfg.figures, resolve=True)]  # type: ignore[union-attr]
-    out.text(figs / "REPORT.md", report.markdown(cfg.title, cfg.intro, rows, figures, figs))
+    sections = [report.section(root / p) for p in cfg.get("sections", [])]
+    out.text(figs / "REPORT.md", report.markdown(cfg.title, cfg.intro, rows, figures, figs, sections))
     out.text(figs / "REPORT.html", report.html_page(cfg.title, cfg.intro, rows, figures))
     out.json(figs / "REPORT.json", {"agreement_sigma": cfg.agreement_sigma, "rows": [asdict(r) for r in rows]})
 
