@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from kinwave.io import catalog
 from kinwave.studies import hydrodynamic_limit as hl
 from kinwave.studies import shape_vs_scale
 
@@ -34,7 +35,7 @@ def tiny(tmp_path_factory) -> tuple[Path, dict]:
 def test_outputs_one_row_per_length_size_and_density(tiny):
     out, res = tiny
     for name in ("kinetic_limit.json", "kinetic_limit.csv", "kinetic_limit.md", "kinetic_limit.png"):
-        assert (out / name).is_file() and (out / f"{name}.catalog.json").is_file()
+        assert (out / name).is_file() and catalog.entry_for(out / name, out) is not None
     rows = list(csv.DictReader((out / "kinetic_limit.csv").open()))
     assert sorted((float(r["region_size"]), float(r["rho0"])) for r in rows) == \
         sorted((d, r) for d in (1.0, 3.0) for r in (10.0, 18.75, 22.5))
