@@ -42,7 +42,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
-from md_run_helpers import SMALL, assert_same_run, checkpoints, env  # noqa: E402
+from md_run_helpers import SMALL, assert_same_run, checkpoints, env, fill_disk  # noqa: E402
 
 # --------------------------------------------------------------------------- bad inputs
 # (overrides, what the message must name). Each override is one bad value on the small scene.
@@ -424,14 +424,7 @@ def disk_full(work: Path, ref: Path) -> Fault:
         deadline = time.monotonic() + 120
         while not checkpoints(root, out) and proc.poll() is None and time.monotonic() < deadline:
             time.sleep(0.002)
-        filler = mnt / "filler"
-        with open(filler, "wb", buffering=0) as fh:  # unbuffered: nothing left to flush on close
-            try:
-                while True:
-                    fh.write(b"\0" * (1 << 16))
-                    fh.flush()
-            except OSError:
-                pass
+        filler = fill_disk(mnt)
         rc = proc.wait(timeout=900)
         text = log.read_text()
         clean = rc == 2 and "No space left on device" in text and "Traceback" not in text

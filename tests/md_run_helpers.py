@@ -92,3 +92,15 @@ def assert_same_run(a: Path, b: Path) -> None:
     assert fa.keys() == fb.keys()
     for key in fa:
         np.testing.assert_array_equal(fa[key], fb[key], err_msg=key)
+
+
+def fill_disk(folder: Path) -> Path:
+    """Write a file into ``folder`` until its file system is full; the file's path."""
+    filler = folder / "filler"
+    with open(filler, "wb", buffering=0) as fh:  # unbuffered: nothing left to flush on close
+        try:
+            while True:
+                fh.write(b"\0" * (1 << 16))
+        except OSError:
+            pass
+    return filler

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from kinwave.io import catalog
-from md_run_helpers import assert_same_run, checkpoints, kill_after_checkpoints, run, start
+from md_run_helpers import assert_same_run, checkpoints, fill_disk, kill_after_checkpoints, run, start
 
 
 @pytest.fixture(scope="module")
@@ -78,19 +78,6 @@ def test_a_kill_that_damaged_a_file_resumes_from_the_last_good_checkpoint(tmp_pa
     assert not checkpoints(tmp_path, out)  # a finished run leaves no checkpoint behind
 
 
-def _fill(folder: Path) -> Path:
-    """Write a file into ``folder`` until its file system is full; the file's path."""
-    filler = folder / "filler"
-    with open(filler, "wb", buffering=0) as fh:  # unbuffered: nothing left to flush on close
-        try:
-            while True:
-                fh.write(b"\0" * (1 << 16))
-                fh.flush()
-        except OSError:
-            pass
-    return filler
-
-
 @pytest.fixture
 def small_disk(tmp_path: Path):
     """A 24 MB tmpfs (root only; the run needs 12 MB), unmounted afterwards."""
@@ -113,7 +100,7 @@ def test_a_full_disk_is_a_clean_error_and_loses_nothing(small_disk: Path, tmp_pa
     deadline = time.monotonic() + 120
     while not checkpoints(root, out) and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.002)
-    filler = _fill(small_disk)
+    filler = fill_disk(small_disk)
     rc = proc.wait(timeout=300)
     text = log.read_text()
     assert rc != 0 and rc not in (-11, 139), text  # a clean exit, not a segfault
@@ -127,7 +114,7 @@ def test_a_full_disk_is_a_clean_error_and_loses_nothing(small_disk: Path, tmp_pa
 
     # a rerun into the full disk (started from another folder: Hydra's own logs need space too)
     # is refused before it writes anything; the finished run stays
-    filler = _fill(small_disk)
+    filler = fill_disk(small_disk)
     res = run(tmp_path / "elsewhere", out, "seed=4")
     assert res.returncode != 0 and "Traceback" not in res.stderr
     assert "of disk" in res.stderr or "No space left on device" in res.stderr, res.stderr
