@@ -550,11 +550,11 @@ plots:
       y_label: M(t) - M(0) [R]
   - MD speed against error (Pareto):
       template: scatter
-      x: cost
+      x: particle_steps_per_simulated_s
       y:
         paper_figures/plots/md_pareto_verlet.csv: worst_bias_over_stat
         paper_figures/plots/md_pareto_gear5.csv: worst_bias_over_stat
-      x_label: CPU s per simulated s
+      x_label: particle-steps per simulated s (N/dt)
       y_label: worst |bias| / statistical error
   - paper_figures/fig1_fields.png
   - paper_figures/fig2_flux_density.png

@@ -1,4 +1,4 @@
-"""Hard cases of the interface model (issue 6, "Hard cases", interface model; kinwave.interfaces.model).
+"""Hard cases of the interface model (kinwave.interfaces.model).
 
 With J0 = R = 1 the paper's parabola gives U(a, b) = (j(a) - j(b))/(a - b) = 1 - a - b, so the
 states below use dyadic densities and positions: every velocity, position and collision time is

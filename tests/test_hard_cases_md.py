@@ -1,5 +1,5 @@
-"""Hard cases of the MD engine and of the analysis chain (issue 6, "Hard cases", MD): each test
-asserts the behaviour the issue states."""
+"""Hard cases of the MD engine and of the analysis chain: each test asserts what the engine or the
+analysis must do there."""
 
 from __future__ import annotations
 

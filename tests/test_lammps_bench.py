@@ -1,4 +1,4 @@
-"""`kinwave bench md` prints one JSON object a line with the fields the issue asks for (a tiny run:
+"""`kinwave bench md` prints one JSON object a line with its fields (engine, size, steps, seconds, rate, ratios) (a tiny run:
 this checks the plumbing, not the speed, which only the benchmark itself measures)."""
 
 from __future__ import annotations

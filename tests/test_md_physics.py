@@ -57,7 +57,7 @@ def test_damped_restitution_against_the_contact_ode(integrator: str, wall: bool,
     # gamma_n dt in e (first order in dt, whatever the integrator), hence 2 gamma_n dt.
     assert eng.restitution == pytest.approx(ode.restitution, abs=2 * grains.gamma_n * dt)
     assert eng.duration == pytest.approx(ode.duration, abs=2 * dt)
-    assert 0.5 < ode.restitution < 0.85  # the range for this flow's impact speeds
+    assert 0.5 < ode.restitution < 0.85  # restitution of a dissipative granular contact at this flow's impact speeds
 
 
 def test_contact_ode_without_damping_is_hertz() -> None:

@@ -18,7 +18,7 @@ import pytest
 from omegaconf import OmegaConf
 
 from kinwave.interfaces import theory
-from kinwave.pipeline import plot_data, report
+from kinwave.pipeline import config_refs, plot_data, report
 
 ROOT = Path(__file__).resolve().parents[1]
 FIGS = ROOT / "paper_figures"
@@ -87,16 +87,18 @@ def test_contrast_curve_is_the_ensemble_mean_and_the_analytic_first_generation(t
 
 
 def test_md_pareto_splits_settings_by_integrator_in_dt_order():
-    study = {"cost_basis": "cpu", "cost": {"v@2": {"cpu": 1.0}, "v@1": {"cpu": 2.0}, "g@1": {"cpu": 3.0}},
+    """The work per simulated second is N/dt (what the inputs fix; measured seconds stay untracked)."""
+    study = {"scene": {"N": 375},
              "observables": {"bias": {"settings": {
                  "v@2": {"integrator": "v", "dt": 2.0, "worst": 0.4, "verdict": "accepted"},
                  "v@1": {"integrator": "v", "dt": 1.0, "worst": 0.2, "verdict": "accepted"},
                  "g@1": {"integrator": "g", "dt": 1.0, "worst": 0.9, "verdict": "biased"}}}}}
     out = plot_data.md_pareto(study)
     assert list(out) == ["g", "v"]
-    assert [(r["dt"], r["cost"], r["worst_bias_over_stat"]) for r in out["v"]] == [(1.0, 2.0, 0.2), (2.0, 1.0, 0.4)]
-    assert _rows(plot_data.csv_text(out["g"])) == [{"dt": "1.0", "cost": "3.0", "worst_bias_over_stat": "0.9",
-                                                    "verdict": "biased"}]
+    assert [(r["dt"], r["particle_steps_per_simulated_s"], r["worst_bias_over_stat"]) for r in out["v"]] == \
+        [(1.0, 375.0, 0.2), (2.0, 187.5, 0.4)]
+    assert _rows(plot_data.csv_text(out["g"])) == [{"dt": "1.0", "particle_steps_per_simulated_s": "375.0",
+                                                    "worst_bias_over_stat": "0.9", "verdict": "biased"}]
 
 
 def test_metrics_stage_writes_the_report_numbers_and_the_plot_tables(tmp_path):
@@ -116,7 +118,9 @@ def test_metrics_stage_writes_the_report_numbers_and_the_plot_tables(tmp_path):
     metrics = json.loads((figs / "metrics.json").read_text())
     assert all(isinstance(v, (int, float)) or v is None for v in metrics.values())  # flat
     rows = {r["quantity"]: r for r in json.loads((FIGS / "REPORT.json").read_text())["rows"]}
-    specs = OmegaConf.to_container(OmegaConf.load(ROOT / "conf" / "report.yaml").rows, resolve=True)
+    paper = OmegaConf.to_container(OmegaConf.load(ROOT / "conf" / "paper.yaml"))
+    declared = OmegaConf.to_container(OmegaConf.load(ROOT / "conf" / "report.yaml"))
+    specs = config_refs.resolve({**declared, "paper": paper})["rows"]   # as the metrics stage reads them
     assert len(metrics) == 3 * len(specs) + 4  # value, _err, _z per row; the initial slope's four
     u = next(s for s in specs if s.get("where") == {"rho0": 22.5} and s["value"] == "U")
     assert metrics["wave_velocity.U[rho0=22.5]"] == rows[u["quantity"]]["value"]

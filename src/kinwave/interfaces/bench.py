@@ -5,7 +5,7 @@ call that loads the compiled kernel; each run is a full ``simulate`` call (initi
 tables, event loop) until fewer than three interfaces remain. Prints one JSON object a line: one
 per size, then a summary with the growth exponent of the median time against N0 and the time per
 N0 log N0 relative to the smallest size (O(N log N) means that ratio stays ~1; memory-bound cache
-misses make it creep up). Budgets from the issue: 1.5 s at N0 = 10^6, 20 s at 10^7.
+misses make it creep up). Budgets: 1.5 s at N0 = 10^6, 20 s at 10^7.
 
     kinwave bench interfaces [--sizes 1e4,1e5,1e6,1e7] [--repeats 3]
 """

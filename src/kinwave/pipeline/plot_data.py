@@ -62,12 +62,13 @@ def contrast_curve(interfaces_h5: Path, summary: dict[str, Any]) -> list[dict[st
 
 def md_pareto(study: dict[str, Any]) -> dict[str, list[dict[str, Any]]]:
     """The MD speed-against-error study by integrator: for every setting whose observables were
-    fitted, its cost (the study's ``cost_basis``), its worst fitted |bias| over the statistical error
-    of the production run, and its verdict, ordered by dt."""
-    basis = study["cost_basis"]
+    fitted, its work per simulated second (particle-steps N/dt: what the inputs fix; the measured
+    seconds vary from run to run and stay in the untracked timings), its worst fitted |bias| over the
+    statistical error of the production run, and its verdict, ordered by dt."""
+    n = study["scene"]["N"]
     by_integrator: dict[str, list[dict[str, Any]]] = {}
-    for key, setting in study["observables"]["bias"]["settings"].items():
+    for setting in study["observables"]["bias"]["settings"].values():
         by_integrator.setdefault(setting["integrator"], []).append({
-            "dt": setting["dt"], "cost": study["cost"][key][basis],
+            "dt": setting["dt"], "particle_steps_per_simulated_s": n / setting["dt"],
             "worst_bias_over_stat": setting["worst"], "verdict": setting["verdict"]})
     return {name: sorted(rows, key=lambda r: r["dt"]) for name, rows in sorted(by_integrator.items())}
