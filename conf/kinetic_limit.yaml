@@ -10,7 +10,12 @@ defaults:
 seed: 0                      # base seed: the runs of each (L, rho0) use seeds seed, seed + 1, ...
 lengths: [15.0, 30.0, 60.0, 120.0]       # L, cm (the paper's tube is 15)
 region_sizes: [0.5, 1.0, 2.0, 3.0]       # Delta, cm: the nearest whole number of regions in L (the paper: 1)
-rho0s: [10.0, 15.0, 18.75, 22.5, 25.0]   # cm^-2: the paper's 0.4, 0.6, 0.75, 0.9 x 25 and its Fig. 1 scene
+rho0s:                       # cm^-2: the paper's four (0.4, 0.6, 0.75, 0.9 x 25) and its Fig. 1 scene's 25
+  - ref:md.paper.waves.wave_velocity.value.0.0
+  - ref:md.paper.waves.wave_velocity.value.1.0
+  - 18.75                    # 0.75 x 25, which the paper prints as 18.7 (docs/kinetic_limit.md)
+  - ref:md.paper.waves.wave_velocity.value.3.0
+  - ref:md.paper.md.rho0.value
 seeds_per_length:            # L x seeds = 120 cm at every L: the same disc-seconds, so alike error bars
   15.0: 8
   30.0: 4

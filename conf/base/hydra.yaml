@@ -22,4 +22,4 @@ out_dir: data/runs/${hydra:job.name}/${kw_run_name:${hydra:job.override_dirname}
 figures_dir: ${out_dir}
 # Where a stage that measures run-dependent values (wall times of its speed-against-error study)
 # writes them: untracked by git and DVC, per stage and job.
-timings_file: .kinwave/timings/${kw_run_name:${out_dir}}/timings.json
+timings_file: .kinwave/timings/${kw_path_key:${out_dir}}/timings.json

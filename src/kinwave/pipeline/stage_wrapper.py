@@ -63,8 +63,15 @@ def run_name(override_dirname: str) -> str:
     return name or "default"
 
 
+def path_key(path: str) -> str:
+    """16 hex digits naming a folder by its path (for untracked side files of a job, whatever its length)."""
+    return hashlib.sha256(str(path).encode()).hexdigest()[:16]
+
+
 if not OmegaConf.has_resolver("kw_run_name"):
     OmegaConf.register_new_resolver("kw_run_name", run_name)
+if not OmegaConf.has_resolver("kw_path_key"):
+    OmegaConf.register_new_resolver("kw_path_key", path_key)
 
 
 def config_dict(cfg: DictConfig) -> dict[str, Any]:
