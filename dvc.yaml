@@ -422,6 +422,7 @@ stages:
       - src/kinwave/md
       - src/kinwave/render
       - src/kinwave/studies
+      - src/kinwave/workers.py
     params:
       - conf/kinetic_limit.yaml:
           - seed

@@ -42,7 +42,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
-from md_run_helpers import SMALL, assert_same_run, checkpoints, env, fill_disk  # noqa: E402
+from md_run_helpers import SMALL, assert_same_run, checkpoints, env, fill_disk, wait_for_checkpoints  # noqa: E402
 
 # --------------------------------------------------------------------------- bad inputs
 # (overrides, what the message must name). Each override is one bad value on the small scene.
@@ -421,9 +421,7 @@ def disk_full(work: Path, ref: Path) -> Fault:
         with open(log, "wb") as sink:
             proc = subprocess.Popen([sys.executable, str(ROOT / "stages" / "md_run.py"), *SMALL, f"out_dir={out}"],
                                     cwd=root, env=env(), stdout=sink, stderr=subprocess.STDOUT)
-        deadline = time.monotonic() + 120
-        while not checkpoints(root, out) and proc.poll() is None and time.monotonic() < deadline:
-            time.sleep(0.002)
+        wait_for_checkpoints(proc, root, out)
         filler = fill_disk(mnt)
         rc = proc.wait(timeout=900)
         text = log.read_text()

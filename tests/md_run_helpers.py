@@ -59,12 +59,17 @@ def checkpoints(root: Path, out: Path) -> list[Path]:
     return found + ([out / "checkpoint.npz"] if (out / "checkpoint.npz").is_file() else [])
 
 
-def kill_after_checkpoints(proc: subprocess.Popen[bytes], root: Path, out: Path, n: int = 1,
-                           extra_s: float = 0.0) -> None:
-    """SIGKILL the run's whole process group once ``n`` checkpoints exist (plus ``extra_s`` s)."""
+def wait_for_checkpoints(proc: subprocess.Popen[bytes], root: Path, out: Path, n: int = 1) -> None:
+    """Return once the run has ``n`` checkpoints, has ended, or 120 s have passed."""
     deadline = time.monotonic() + 120
     while len(checkpoints(root, out)) < n and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.002)
+
+
+def kill_after_checkpoints(proc: subprocess.Popen[bytes], root: Path, out: Path, n: int = 1,
+                           extra_s: float = 0.0) -> None:
+    """SIGKILL the run's whole process group once ``n`` checkpoints exist (plus ``extra_s`` s)."""
+    wait_for_checkpoints(proc, root, out, n)
     time.sleep(extra_s)
     if proc.poll() is None:
         os.killpg(proc.pid, signal.SIGKILL)

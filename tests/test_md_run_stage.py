@@ -13,9 +13,17 @@ import time
 from pathlib import Path
 
 import pytest
+from md_run_helpers import (
+    assert_same_run,
+    checkpoints,
+    fill_disk,
+    kill_after_checkpoints,
+    run,
+    start,
+    wait_for_checkpoints,
+)
 
 from kinwave.io import catalog
-from md_run_helpers import assert_same_run, checkpoints, fill_disk, kill_after_checkpoints, run, start
 
 
 @pytest.fixture(scope="module")
@@ -97,9 +105,7 @@ def test_a_full_disk_is_a_clean_error_and_loses_nothing(small_disk: Path, tmp_pa
     root, log = small_disk / "project", tmp_path / "run.log"
     out = root / "out"
     proc = start(root, out, log=log)
-    deadline = time.monotonic() + 120
-    while not checkpoints(root, out) and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.002)
+    wait_for_checkpoints(proc, root, out)
     filler = fill_disk(small_disk)
     rc = proc.wait(timeout=300)
     text = log.read_text()

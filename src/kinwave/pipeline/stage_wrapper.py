@@ -90,15 +90,6 @@ def provenance_record(cfg: DictConfig, *, stage: str, seed: int | None) -> dict[
     return provenance.record(config_dict(cfg), seed, stage, project_root())
 
 
-def register_all(paths: list[str | Path], *, stage: str, cfg: DictConfig, seed: int | None) -> list[dict[str, Any]]:
-    """Register every finished output of a stage in the catalogue and write its run record
-    (stages not yet on :func:`stage`; their wall time is not known here)."""
-    root = project_root()
-    entries = catalog.register_run(paths, stage=stage, config=config_dict(cfg), seed=seed, root=root)
-    write_run_record(stage, root, entries)
-    return entries
-
-
 def run_record_path(stage: str, root: Path | None = None) -> Path:
     """The untracked record of a stage's last run: ``.kinwave/runs/<stage>.json``."""
     return (root or project_root()) / RECORD_DIR / "runs" / f"{stage}.json"

@@ -26,13 +26,14 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 import numpy as np
 
-from kinwave.analysis import fields, flux, kinetic_limit as kl, pooling, steady, waves
+from kinwave.analysis import fields, flux, pooling, steady, waves
+from kinwave.analysis import kinetic_limit as kl
 from kinwave.md.scene import Scene
+from kinwave.workers import check_workers, map_in_order
 
 ESTIMATORS = ("conditional", "eiv", "iv", "background")
 
@@ -105,13 +106,9 @@ def _run_task(args: tuple[dict[str, Any], float, float, int, dict[str, Any]]) ->
 def run_matrix(md_conf: Mapping[str, Any], run_tasks: Sequence[tuple[float, float, int]], *, workers: int,
                measure: Mapping[str, Any]) -> list[dict[str, Any]]:
     """Every run of ``run_tasks`` on a pool of ``workers`` processes (1: in this process)."""
-    if workers < 1:
-        raise ValueError(f"workers must be >= 1, got {workers}")
+    check_workers(workers)
     args = [(dict(md_conf), L, r, s, dict(measure)) for L, r, s in run_tasks]
-    if workers == 1:
-        return [_run_task(a) for a in args]
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        return list(pool.map(_run_task, args))
+    return map_in_order(_run_task, args, workers=workers)
 
 
 def _z(u: tuple[float, float], s: tuple[float, float]) -> tuple[float, float]:
