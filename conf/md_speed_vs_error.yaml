@@ -88,10 +88,13 @@ observables:                # (c)
 cost:
   duration: 0.25            # s simulated per timed run
   repeats: 5                # median of 5 runs, settings interleaved (A B C .. A B C ..): the machine is shared
-  basis: cpu_s_per_simulated_s   # what "cheapest" means: CPU s of this process per simulated s (one core;
-                            # the wall time, also recorded, counts the time other jobs held the core).
-                            # Measured costs vary from run to run: they go to timings_file, not to the
-                            # tracked JSON
+  step_cost:                # what "cheapest" means: step_cost / dt, in Verlet steps per simulated s (the
+                            # same on every run and machine, unlike a measured time). step_cost is the CPU
+    verlet: 1.0             # time of one step relative to one velocity-Verlet step at the scene's N: both
+    gear5: 1.25             # make one force evaluation per step, Gear-5 adds a predictor and a corrector of
+                            # six derivatives: 1.23 and 1.28 measured (kinwave bench md, N = 375, two
+                            # machines). Each run measures it again (timings_file: step_cost_measured),
+                            # and the CPU s per simulated s of each setting (median of `repeats`)
 
 recommendation:
   fraction: 0.5             # accepted: |bias| + 2 sigma_bias < 0.5 x the statistical error of the

@@ -4,7 +4,8 @@ interface model (Lee & Leibig 1994, last third; kinwave.interfaces.ensemble.stud
     python stages/interfaces.py n0=1000 seed=3
     python stages/interfaces.py -m n0=1000,10000 seed=0,1,2
 
-The measured seconds of marching vary from run to run: they go to ``timings_file`` (untracked).
+The measured seconds of marching vary from run to run: they go to ``timings_file`` (untracked), with
+the speed-against-error figure against them beside it; the tracked one is against the number of steps.
 """
 
 from __future__ import annotations
@@ -27,10 +28,16 @@ def main(cfg: DictConfig, out: Outputs) -> None:
     out.figure(figs / "fig3_interfaces.png", interfaces_figures.density_strips(res.strips, length=cfg.length, r=cfg.r),
                formats=("pdf",))
     out.figure(figs / "fig4_contrast.png", interfaces_figures.contrast_figure(res.few, res.many), formats=("pdf",))
+    steps = [row["steps"] for row in res.marching["marching"]]
     out.figure(figs / "interfaces_speed_vs_error.png", interfaces_figures.speed_vs_error(
-        res.marching, cost_key="seconds", cost_label=f"wall time of one run, s (median of {cfg.march.repeats})"))
+        res.marching, cost=steps, cost_label="fixed time steps over the run (cost per step ~ interfaces left)"))
     out.json(figs / "interfaces.json", res.summary)
     out.json(cfg.timings_file, res.timings)
+    out.figure(Path(cfg.timings_file).with_name("interfaces_speed_vs_error_measured.png"),
+               interfaces_figures.speed_vs_error(
+                   res.marching, cost=[row["seconds"] for row in res.marching["marching"]],
+                   exact_cost=res.marching["exact_seconds"],
+                   cost_label=f"wall time of one run, s (median of {cfg.march.repeats})"))
     ensemble.save(out.path(Path(cfg.out_dir) / "interfaces.h5"), res.groups,
                   provenance_record(cfg, stage="interfaces", seed=cfg.seed))
 

@@ -2,7 +2,9 @@
 three ways (trajectory, energy balance, observables) against cost; Pareto figure, JSON, and the
 recommended integrator and dt for each scene (kinwave.studies.md_speed_vs_error.study).
 
-The measured costs vary from run to run, so they go to ``timings_file`` (untracked), not into the JSON.
+The recommendation and the tracked figure rank by a cost model (step_cost / dt, the same on every
+run); the measured costs vary from run to run, so they go to ``timings_file`` (untracked), with the
+same figure against them beside it.
 """
 
 from pathlib import Path
@@ -21,13 +23,14 @@ def main(cfg: DictConfig, out: Outputs) -> None:
     sc = cfg.scene
     result, timings = md_speed_vs_error.study(Scene.from_config(sc), rho0=sc.rho0, seed=sc.seed,
                                               integrator=sc.integrator, conf=OmegaConf.to_container(cfg, resolve=True))
-    basis = timings["cost_basis"]
     figs = Path(cfg.figures_dir)
     out.json(figs / "md_speed_vs_error.json", result)
-    out.json(cfg.timings_file, timings)
     out.figure(figs / "md_speed_vs_error.png", accuracy_figures.pareto(
-        result, cost={k: c[basis] for k, c in timings["cost"].items()},
-        cost_label=f"cost: {basis.replace('_', ' ')} (median of {cfg.cost.repeats} runs)"))
+        result, cost=result["cost"]["settings"], cost_label=f"cost: {result['cost']['unit']} (step_cost / dt)"))
+    out.json(cfg.timings_file, timings)
+    out.figure(Path(cfg.timings_file).with_name("md_speed_vs_error_measured.png"), accuracy_figures.pareto(
+        result, cost={k: c["cpu_s_per_simulated_s"] for k, c in timings["cost"].items()},
+        cost_label=f"measured CPU s per simulated s (median of {cfg.cost.repeats} runs)"))
 
 
 if __name__ == "__main__":

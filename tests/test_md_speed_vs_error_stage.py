@@ -34,7 +34,9 @@ def test_reduced_stage_outputs_and_a_recommendation_derived_from_them(tmp_path: 
         assert catalog.entry_for(tmp_path / name, tmp_path) is not None
     r = json.loads((tmp_path / "md_speed_vs_error.json").read_text())
     timings = json.loads(timings_file.read_text())
-    assert "cost" not in r  # measured costs vary from run to run: only in the untracked timings file
+    # measured costs vary from run to run: only in the untracked timings file (and its figure)
+    assert "cpu_s_per_simulated_s" not in json.dumps(r) and set(timings["cost"]) == set(r["cost"]["settings"])
+    assert (timings_file.parent / "md_speed_vs_error_measured.png").stat().st_size > 0
 
     v = r["stability"]["verlet"]
     assert v["largest_stable_dt"] < v["first_unstable_dt"] == 6e-4  # 6e-4 is past the limit (4e-4)
@@ -50,14 +52,13 @@ def test_reduced_stage_outputs_and_a_recommendation_derived_from_them(tmp_path: 
     assert rows["verlet@0.0001"]["effective_duration_s"] == 2 * (2.0 - 0.5)
     fit = r["observables"]["bias"]["fits"]["mean_velocity"]
     assert set(fit["slope_err"]) == {"verlet", "gear5"} and fit["replica_dof"] >= 1
-    basis = r["cost_basis"]
-    cost = {k: c[basis] for k, c in timings["cost"].items()}
+    cost = r["cost"]["settings"]
     accepted = {k: cost[k] for k, row in rows.items() if row["worst"] < r["recommendation"]["fraction"]}
     rec = r["recommendation"]["paper_scene"]
     # every accepted setting here (verlet <= 1e-4, gear5 5e-5) also survives 1.5 x its dt, the
     # stability margin, so the recommendation is the cheapest accepted one
     if accepted:
-        assert rec is not None and cost[rec["key"]] == min(accepted.values()) == timings["recommended_cost"]
+        assert rec is not None and cost[rec["key"]] == min(accepted.values())
     else:
         assert rec is None
     # resolution-limited exactly when a cheaper setting than the choice fails only by its error bar

@@ -30,24 +30,34 @@ def small():
 
 def test_measured_costs_are_only_in_the_timings(small):
     result, timings = small
-    assert "cost" not in result and "cost" not in json.dumps(result["recommendation"]["paper_scene"] or {})
     measured = set(result["trajectory"]) | {"verlet@1.25e-05"}  # every stable setting and the reference
-    assert set(timings["cost"]) == measured
+    assert set(timings["cost"]) == measured == set(result["cost"]["settings"])
     assert all(c["cpu_s_per_simulated_s"] > 0 for c in timings["cost"].values())
+    assert "cpu_s_per_simulated_s" not in json.dumps(result) and "seconds" not in json.dumps(result["cost"])
+    assert timings["step_cost_measured"]["verlet"] == 1.0 and timings["step_cost_measured"]["gear5"] > 0
+
+
+def test_the_cost_model_is_step_cost_over_dt(small):
+    result, _ = small
+    step_cost = result["cost"]["step_cost"]
+    for k, c in result["cost"]["settings"].items():
+        integrator, dt = k.split("@")
+        assert c == step_cost[integrator] / float(dt)
 
 
 def test_recommendation_is_the_cheapest_accepted_setting(small):
-    result, timings = small
-    basis, rows = result["cost_basis"], result["observables"]["bias"]["settings"]
-    cost = {k: c[basis] for k, c in timings["cost"].items()}
+    result, _ = small
+    rows, cost = result["observables"]["bias"]["settings"], result["cost"]["settings"]
     accepted = {k: cost[k] for k, r in rows.items() if r["verdict"] == "accepted"}
     rec = result["recommendation"]["paper_scene"]
+    cur = result["current_config"]
     if accepted:  # every setting here is far below its stability limit, so the margin admits it
-        assert rec["key"] == min(accepted, key=accepted.get) and timings["recommended_cost"] == min(accepted.values())
+        assert rec["key"] == min(accepted, key=accepted.get)
+        assert cur["cost_over_recommended"] == cost[cur["key"]] / cost[rec["key"]]
     else:
-        assert rec is None and timings["recommended_cost"] is None
+        assert rec is None and cur["cost_over_recommended"] is None
     assert result["recommendation"]["sweep_scenes"] == {}  # the scene's own rho0 is not a second scene
-    assert result["scene"]["N"] == 75 and result["current_config"]["key"] == "verlet@5e-05"
+    assert result["scene"]["N"] == 75 and cur["key"] == "verlet@5e-05"
 
 
 def test_observable_runs_give_the_same_numbers_on_one_process_and_two():

@@ -1,6 +1,7 @@
 """Same config, seed and code give the same bytes in every output, in any folder.
 
-The reduced chain md_run -> bin_fields -> flux_density (6 cm tube, 90 discs, 4 s) runs twice, in two
+The reduced chain md_run -> bin_fields -> flux_density (6 cm tube, 90 discs, 4 s), and a reduced
+interfaces stage (whose speed-against-error study measures seconds), run twice, in two
 project folders, at different times; every file under ``data/`` (trajectory, final state, fields,
 figures, JSON, catalogue indexes) must be byte for byte the same. Within one folder, md_run into a
 second out_dir gives the same trajectory, final state and index. What does differ between the
@@ -25,6 +26,10 @@ CHAIN = [
     # a 4 s record: 2 s of steady data kept (the paper scene keeps 5), probes of 0.25 s (not 0.5)
     ("flux_density", ["fields_file=data/bf/fields.h5", "flux.n_blocks=5", "steady.min_remaining=2.0",
                       "steady.probe=0.25", "out_dir=data/fd", "figures_dir=data/fd"]),
+    # its speed-against-error figure is against steps; the measured seconds go to timings_file
+    ("interfaces", ["n0=200", "fig3.n0=40", "contrast.runs_paper=2", "contrast.runs_many=4", "contrast.n_linear=6",
+                    "contrast.n_log=6", "slope.runs=4", "count.n0=60", "count.seeds=10", "march.n0=200",
+                    "march.steps=[10,30]", "march.repeats=1", "out_dir=data/if", "figures_dir=data/if"]),
 ]
 
 
@@ -53,7 +58,8 @@ def test_the_reduced_chain_gives_the_same_bytes_in_two_folders(tmp_path):
     assert sorted(two) == sorted(k for k in one if not k.startswith("md_again/"))
     assert {"md/trajectory.h5", "md/final_state.npz", "md/md_run.catalog.json", "bf/fields.h5",
             "bf/fig1_fields.png", "bf/bin_fields.catalog.json", "fd/flux_density.json",
-            "fd/fig2_flux_density.png", "fd/flux_density.catalog.json"} <= set(two)
+            "fd/fig2_flux_density.png", "fd/flux_density.catalog.json", "if/interfaces_speed_vs_error.png",
+            "if/interfaces.json", "if/interfaces.h5", "if/fig4_contrast.pdf"} <= set(two)
     differ = [name for name in two if one[name] != two[name]]
     assert differ == [], f"outputs that differ between two identical runs: {differ}"
     again = {k.split("/", 1)[1]: v for k, v in one.items() if k.startswith("md_again/")}

@@ -118,7 +118,7 @@ def line_check(integrators: list[str], dts: list[float], values: list[float], er
 
 def recommend(rows: list[dict[str, object]], *, fraction: float,
               accept: Callable[[dict[str, object]], bool] | None = None) -> dict[str, object] | None:
-    """The cheapest row (``cost``: s per simulated s) whose ``worst`` bias bound over the
+    """The cheapest row (by ``cost``) whose ``worst`` bias bound over the
     observables, in units of their statistical error, is below ``fraction`` and which ``accept``
     (e.g. a stability check; tried cheapest first) admits; None if none is."""
     ok = sorted((r for r in rows if float(r["worst"]) < fraction),  # type: ignore[arg-type]

@@ -4,6 +4,7 @@ in L, times in R L / J0. Each function takes its data first and returns a matplo
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import matplotlib
@@ -63,11 +64,12 @@ def contrast_figure(few: dict[str, Any], many: dict[str, Any]) -> Figure:
     return fig
 
 
-def speed_vs_error(comparison: dict[str, Any], *, cost_key: str, cost_label: str) -> Figure:
-    """Error of fixed-step marching against the exact event-driven result, against the cost of each
-    row under ``cost_key`` (and the exact solver's ``exact_<cost_key>``), labelled ``cost_label``."""
+def speed_vs_error(comparison: dict[str, Any], *, cost: Sequence[float], cost_label: str,
+                   exact_cost: float | None = None) -> Figure:
+    """Error of fixed-step marching against the exact event-driven result, against the ``cost`` of
+    each row of ``comparison["marching"]`` (labelled ``cost_label``), and the exact solver's
+    ``exact_cost`` as a vertical line where it is on the same axis."""
     rows = comparison["marching"]
-    cost = [row[cost_key] for row in rows]
     fig = Figure(figsize=(6, 4.2), layout="constrained")
     ax = fig.subplots()
     ax.loglog(cost, [row["max_abs_error_contrast"] for row in rows], "ko-", label="max |M_dt - M| (units of R)")
@@ -75,8 +77,11 @@ def speed_vs_error(comparison: dict[str, Any], *, cost_key: str, cost_label: str
     for x, row in zip(cost, rows):
         ax.annotate(f"{row['steps']}", (x, row["max_abs_error_contrast"]), fontsize=7,
                     xytext=(3, 3), textcoords="offset points")
-    ax.axvline(comparison[f"exact_{cost_key}"], color="k", lw=0.8, ls=":",
-               label="exact event-driven (error 0 by construction)")
+    exact = f"exact event-driven solver: error 0 by construction, {comparison['exact_events']} events"
+    if exact_cost is not None:
+        ax.axvline(exact_cost, color="k", lw=0.8, ls=":", label=exact)
+    else:
+        ax.text(0.02, 0.02, exact, transform=ax.transAxes, fontsize=7)
     ax.set_xlabel(cost_label)
     ax.set_ylabel("error against the exact run")
     ax.set_title(f"fixed-step marching, N0 = {comparison['n0']} (labels: number of steps)", fontsize=9)

@@ -327,6 +327,27 @@ def key(setting: Setting) -> str:
     return f"{setting[0]}@{setting[1]:.6g}"
 
 
+COST_UNIT = "Verlet steps per simulated s"
+
+
+def model_cost(setting: Setting, step_cost: Mapping[str, float]) -> float:
+    """The cost the recommendation ranks by: ``step_cost[integrator] / dt``, in velocity-Verlet steps
+    per simulated second (a step's CPU time relative to a Verlet step's, conf cost.step_cost).
+    Unlike a measured time it is the same on every run and machine."""
+    return float(step_cost[setting[0]]) / setting[1]
+
+
+def measured_step_cost(costs: Mapping[str, Mapping[str, float]], settings: list[Setting]) -> dict[str, float]:
+    """The CPU time of one step of each integrator relative to one Verlet step, from the measured
+    ``costs`` (CPU s per simulated s of each setting): medians over each integrator's settings of
+    cost x dt, the check of conf cost.step_cost."""
+    per_step: dict[str, list[float]] = {}
+    for s in settings:
+        per_step.setdefault(s[0], []).append(costs[key(s)]["cpu_s_per_simulated_s"] * s[1])
+    verlet = float(np.median(per_step["verlet"])) if "verlet" in per_step else float("nan")
+    return {i: float(np.median(v)) / verlet for i, v in per_step.items()}
+
+
 def _steps(duration: float, dt: float) -> int:
     return max(1, int(round(duration / dt)))
 
@@ -540,7 +561,8 @@ def study(scene: Scene, *, rho0: float, seed: int, integrator: str,
 
     Returns the result (everything the inputs determine: stability limits, the three error measures,
     the dt-bias fits and verdicts, the recommended setting per scene) and the measured costs (CPU and
-    wall seconds per simulated second, which vary from run to run; the recommendation ranks by them)."""
+    wall seconds per simulated second, which vary from run to run, and the per-step cost ratio they
+    imply, the check of the cost model the recommendation ranks by: :func:`model_cost`)."""
     tube, grains = scene.tube, scene.grains
     engine = {"skin": scene.skin, "max_overlap": scene.max_overlap}
     integrators, dts = list(conf["integrators"]), conf["dts"]
@@ -590,7 +612,7 @@ def study(scene: Scene, *, rho0: float, seed: int, integrator: str,
     bias = bias_table(fitted, {k: v for k, v in runs.items() if k not in blown}, reference=obs_ref,
                       min_samples=o["min_samples"], order={i: o["bias_order"] for i in integrators},
                       run_length=o["duration"] - o["settle"], production_length=scene.duration - o["settle"])
-    rec_conf, basis = conf["recommendation"], conf["cost"]["basis"]
+    rec_conf = conf["recommendation"]
     for r in bias["settings"].values():
         r["seeds"] = seeds[: r["replicas"]]
         r["run_duration_s"] = o["duration"]
@@ -601,12 +623,14 @@ def study(scene: Scene, *, rho0: float, seed: int, integrator: str,
         return lambda: (run(state, tube, grains, dt=s[1], n_steps=n, integrator=s[0], sample_every=n,
                             keep=False, **engine), n * s[1])[1]
 
-    cost = interleaved_costs({key(s): timed(s) for s in [obs_ref] + settings}, conf["cost"]["repeats"])
-    rows = [{"key": k, **r, "cost": cost[k][basis]} for k, r in bias["settings"].items()]
+    measured_cost = interleaved_costs({key(s): timed(s) for s in [obs_ref] + settings}, conf["cost"]["repeats"])
+    step_cost = {i: float(conf["cost"]["step_cost"][i]) for i in integrators}
+    cost = {k: model_cost(s, step_cost) for k, s in ((key(s), s) for s in [obs_ref] + settings)}
+    rows = [{"key": k, **r, "cost": cost[k]} for k, r in bias["settings"].items()]
 
     recommendation: dict[str, Any] = {
         "fraction": rec_conf["fraction"], "stability_margin": rec_conf["stability_margin"],
-        "rule": (f"cheapest setting (median {basis}) whose fitted |bias| + 2 sigma is below "
+        "rule": (f"cheapest setting ({COST_UNIT}: step_cost / dt) whose fitted |bias| + 2 sigma is below "
                  f"{rec_conf['fraction']} x the statistical error of the scene's {scene.duration:g} s production "
                  f"run for the mean velocity and every compared j(rho), and whose integrator survives "
                  f"{rec_conf['stability_margin']} x its dt for {stab_s:g} s from the scene's steady state"),
@@ -631,6 +655,7 @@ def study(scene: Scene, *, rho0: float, seed: int, integrator: str,
     row_cur = bias["settings"].get(cur)
     current = {"key": cur, "integrator": integrator, "dt": float(scene.dt),
                "matches_recommendation": rec is not None and rec["key"] == cur,
+               "cost_over_recommended": cost[cur] / cost[rec["key"]] if rec is not None and cur in cost else None,
                "accepted": row_cur is not None and row_cur["verdict"] == "accepted",
                **({f: row_cur[f] for f in ("verdict", "worst", "worst_observable", "worst_point_over_stat",
                                            "worst_point_observable")} if row_cur is not None else {})}
@@ -650,14 +675,11 @@ def study(scene: Scene, *, rho0: float, seed: int, integrator: str,
                         "blown_up": blown, "bias": bias,
                         "outside_asymptotic_range": sorted(k for k, r in measured.items()
                                                            if r["relative_error"] >= o["asymptotic_energy_error"])},
-        "cost_basis": basis,
+        "cost": {"unit": COST_UNIT, "step_cost": step_cost, "settings": cost},
         "recommendation": recommendation,
         "current_config": current,
     }
     timings = {"note": "medians of interleaved repeats on a machine that may be shared with other jobs",
-               "cost_basis": basis, "cost": cost,
-               "recommended_cost": None if rec is None else cost[rec["key"]][basis],
-               "current_cost": cost.get(cur, {}).get(basis),
-               "current_cost_over_recommended": (cost[cur][basis] / cost[rec["key"]][basis]
-                                                 if rec is not None and cur in cost else None)}
+               "cost": measured_cost, "step_cost_measured": measured_step_cost(measured_cost, settings + [obs_ref]),
+               "step_cost_model": step_cost}
     return result, timings
