@@ -31,7 +31,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
+from scipy import special
 
 from kinwave.analysis.fields import Fields
 from kinwave.analysis.flux import batch_means_ratio
@@ -61,7 +61,7 @@ def _criterion(probe: float, last_fraction: float, n_batches: int, z_max: float)
 
 def _t_max(n_batches: int, z_max: float) -> float:
     """The t-quantile with n_batches - 2 dof of the same two-sided false-alarm rate as |z| <= z_max."""
-    return float(stats.t.ppf(stats.norm.cdf(z_max), n_batches - 2))
+    return float(special.stdtrit(n_batches - 2, special.ndtr(z_max)))  # t quantile at the normal CDF of z_max
 
 
 def trend_t(signal: np.ndarray, *, last_fraction: float, n_batches: int) -> float:

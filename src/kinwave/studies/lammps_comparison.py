@@ -14,7 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
+from scipy import special
 
 from kinwave.analysis.fields import Fields
 from kinwave.analysis.flux import FluxCurve, batch_means_ratio
@@ -55,7 +55,7 @@ class Agreement:
     @property
     def p_value(self) -> float:
         """Probability of a chi^2 this large if both engines sample the same j(rho)."""
-        return float(stats.chi2.sf(self.chi2, self.dof)) if self.dof else float("nan")
+        return float(special.chdtrc(self.dof, self.chi2))  # chi2 survival function if self.dof else float("nan")
 
     def as_dict(self) -> dict[str, object]:
         return {"rho": self.rho.tolist(), "z": self.z.tolist(), "chi2": self.chi2, "dof": self.dof,
