@@ -363,6 +363,7 @@ stages:
       - conf/base
       - src/kinwave/__init__.py
       - src/kinwave/numba_cache.py
+      - src/kinwave/workers.py
       - src/kinwave/interfaces
       - src/kinwave/render
       - src/kinwave/io

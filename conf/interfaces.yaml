@@ -15,6 +15,7 @@ r: ref:paper.interfaces.r.value               # R, the density at which no flow 
 rho_min: ref:paper.interfaces.rho_min.value   # densities drawn from [rho_min, rho_max] (rho0 = 0.55 R, W = 0.25 R)
 rho_max: ref:paper.interfaces.rho_max.value
 n0: ref:paper.interfaces.fig4_n0.value        # Fig 4's N0
+workers: 2    # processes the independent runs of the ensembles are spread over (the machine's 2 cores); same numbers on 1
 
 fig3:
   n0: ref:paper.interfaces.fig3_n0.value      # Fig 3's N0

@@ -44,3 +44,13 @@ def test_measured_seconds_only_in_the_timings(reduced):
     _, res = reduced
     assert "seconds" not in json.dumps(res.summary)
     assert len(res.timings["marching"]) == 2 and res.timings["exact_seconds"] > 0
+
+
+def test_an_ensemble_gives_the_same_numbers_on_one_process_and_two():
+    """The runs are independent, each seeded by its own child of the seed: spreading them over two
+    processes changes nothing but the wall time."""
+    times = [0.0, 1e-3, 0.1]
+    one, two = (ensemble.ensemble(300, 0.3, 0.8, times, 5, np.random.SeedSequence(7), workers=w,
+                                  length=1.0, j0=1.0, r=1.0) for w in (1, 2))
+    assert np.array_equal(one.count, two.count) and np.array_equal(one.contrast, two.contrast)
+    assert one.count.shape == (5, 3) and one.count.dtype == np.int64 and np.all(one.count[:, 0] == 300)

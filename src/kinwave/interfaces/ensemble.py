@@ -21,6 +21,7 @@ from kinwave.interfaces import theory
 from kinwave.interfaces.march import march
 from kinwave.interfaces.model import evolve, initial_state, simulate
 from kinwave.io import provenance
+from kinwave.workers import check_workers, map_in_order
 
 
 @dataclass(frozen=True)
@@ -39,16 +40,22 @@ class Ensemble:
 
 def ensemble(
     n0: int, rho_min: float, rho_max: float, times: Sequence[float] | np.ndarray, runs: int,
-    seed: np.random.SeedSequence, **model: Any,
+    seed: np.random.SeedSequence, *, workers: int = 1, **model: Any,
 ) -> Ensemble:
-    """``runs`` independent runs of ``simulate`` (no snapshots), seeded by children of ``seed``."""
+    """``runs`` independent runs of ``simulate`` (no snapshots), seeded by children of ``seed``,
+    spread over ``workers`` processes (the same numbers on one)."""
     t = np.asarray(times, dtype=float)
-    count = np.empty((runs, t.size), np.int64)
-    contrast = np.empty((runs, t.size))
-    for i, child in enumerate(seed.spawn(runs)):
-        run = simulate(n0, rho_min, rho_max, t, seed=child, snapshots=False, **model)
-        count[i], contrast[i] = run.count, run.contrast
+    tasks = [(n0, rho_min, rho_max, t, child, model) for child in seed.spawn(runs)]
+    results = map_in_order(_one_run, tasks, workers=workers)
+    count = np.array([r[0] for r in results], dtype=np.int64).reshape(runs, t.size)
+    contrast = np.array([r[1] for r in results], dtype=float).reshape(runs, t.size)
     return Ensemble(t, count, contrast)
+
+
+def _one_run(task: tuple[Any, ...]) -> tuple[np.ndarray, np.ndarray]:
+    n0, rho_min, rho_max, t, child, model = task
+    run = simulate(n0, rho_min, rho_max, t, seed=child, snapshots=False, **model)
+    return run.count, run.contrast
 
 
 def fitted_initial_slope(ens: Ensemble) -> tuple[float, float]:
@@ -127,8 +134,8 @@ class Study:
 
 def study(conf: Mapping[str, Any], paper: Mapping[str, Any]) -> Study:
     """The interface model of the paper's last third on one config (conf/interfaces.yaml: the model
-    length, j0, r, rho_min, rho_max, n0, seed and the fig3, contrast, slope, late, count, march
-    options): Fig. 3's run, Fig. 4's ensembles, M(0) against 2W/3, the initial slope against the exact
+    length, j0, r, rho_min, rho_max, n0, seed, workers and the fig3, contrast, slope, late, count,
+    march options): Fig. 3's run, Fig. 4's ensembles, M(0) against 2W/3, the initial slope against the exact
     (J0 W^2/(R^2 L))(4 N0 + 2)/45, the late contrast against 2W, N(t = fig3.t) against the paper's
     count, and marching against the exact solver. ``paper``: the ``interfaces`` node of conf/paper.yaml."""
     model: dict[str, Any] = {"length": conf["length"], "j0": conf["j0"], "r": conf["r"]}
@@ -137,17 +144,19 @@ def study(conf: Mapping[str, Any], paper: Mapping[str, Any]) -> Study:
     s_fig3, s_few, s_many, s_slope, s_count, s_march = np.random.SeedSequence(conf["seed"]).spawn(6)
     c, sl, late_c, cnt, mc = conf["contrast"], conf["slope"], conf["late"], conf["count"], conf["march"]
     n_paper = paper["fig3_remaining"]["value"]
+    workers = check_workers(conf["workers"])
 
     fig3 = simulate(conf["fig3"]["n0"], *dens, [0.0, conf["fig3"]["t"]], seed=s_fig3, **model)
     t_lin = np.linspace(0.0, c["t_max_linear"], c["n_linear"])
     t_log = np.concatenate([[0.0], np.geomspace(c["t_min_log"], c["t_max_log"], c["n_log"])])
     t_late = np.asarray(late_c["times"], dtype=float)
-    few = ensemble(n0, *dens, t_lin, c["runs_paper"], s_few, **model)
-    many = ensemble(n0, *dens, np.unique(np.concatenate([t_log, t_late])), c["runs_many"], s_many, **model)
+    few = ensemble(n0, *dens, t_lin, c["runs_paper"], s_few, workers=workers, **model)
+    many = ensemble(n0, *dens, np.unique(np.concatenate([t_log, t_late])), c["runs_many"], s_many,
+                    workers=workers, **model)
     t_c = conf["length"] * conf["r"] ** 2 / (n0 * conf["j0"] * w)
     slope_ens = ensemble(n0, *dens, np.concatenate([[0.0], np.asarray(sl["t_over_tc"]) * t_c]), sl["runs"],
-                         s_slope, **model)
-    counts = ensemble(cnt["n0"], *dens, [cnt["t"]], cnt["seeds"], s_count, **model).count[:, 0]
+                         s_slope, workers=workers, **model)
+    counts = ensemble(cnt["n0"], *dens, [cnt["t"]], cnt["seeds"], s_count, workers=workers, **model).count[:, 0]
     comparison = marching_comparison(mc["n0"], *dens, t_log, mc["steps"], mc["repeats"], s_march, **model)
 
     m0_theory = theory.contrast_initial(w, n0)
