@@ -10,9 +10,8 @@
 #
 # `params:` names the config keys that set a stage's numbers, so that `dvc exp show`, `dvc params
 # diff` and experiments see them:  dvc exp run -S 'conf/interfaces.yaml:n0=2000'
-# The sweep's rho0 grid and seeds are read once, from conf/sweep.yaml.
-vars:
-  - conf/sweep.yaml
+# The sweep's rho0 grid and seeds are read once, from conf/sweep.yaml, by the Hydra multiruns of
+# md_sweep and wave_velocity (conf/md_sweep_grid.yaml, conf/wave_velocity_grid.yaml).
 
 stages:
   md_paper:
@@ -45,18 +44,16 @@ stages:
       - data/md/paper/md_run.catalog.json
       - data/md/paper/final_state.npz
   md_sweep:
-    # The MD runs of the wave-velocity sweep: the paper scene at each rho0, each seed.
-    matrix:
-      rho0: ${rho0}
-      seed: ${seeds}
-    # paths containing '=' are quoted for Hydra's override parser (the shell passes the single quotes on)
-    cmd: >-
-      python stages/md_run.py --config-name md_sweep rho0=${item.rho0} seed=${item.seed} progress=false
-      "out_dir='data/md/rho0=${item.rho0}/seed=${item.seed}'"
+    # The MD runs of the wave-velocity sweep: the paper scene at each rho0 and seed of
+    # conf/sweep.yaml, one Hydra multirun of md_run jobs on the machine's cores (conf/md_sweep_grid.yaml).
+    cmd: python stages/md_run.py --config-name md_sweep_grid -m
     deps:
       - stages/md_run.py
       - conf/md_run.yaml
       - conf/md_sweep.yaml
+      - conf/md_sweep_grid.yaml
+      - conf/sweep.yaml
+      - conf/hydra/launcher/cores.yaml
       - conf/base
       - src/kinwave/__init__.py
       - src/kinwave/numba_cache.py
@@ -75,8 +72,11 @@ stages:
           - engine
       - conf/md_sweep.yaml:
           - duration
+      - conf/sweep.yaml:
+          - rho0
+          - seeds
     outs:
-      - data/md/rho0=${item.rho0}/seed=${item.seed}
+      - data/md/sweep
   bin_fields:
     cmd: python stages/bin_fields.py trajectory=data/md/paper/trajectory.h5 out_dir=data/bin_fields figures_dir=paper_figures
     deps:
@@ -140,20 +140,17 @@ stages:
       - paper_figures/fig2_flux_density.pdf:
           cache: false
   wave_velocity:
-    # U(rho0) of one MD run of the sweep (paragraph after Eq. (3)).
-    matrix:
-      rho0: ${rho0}
-      seed: ${seeds}
-    cmd: >-
-      python stages/wave_velocity.py rho0=${item.rho0} seed=${item.seed}
-      "trajectory='data/md/rho0=${item.rho0}/seed=${item.seed}/trajectory.h5'"
-      "out_dir='data/wave_velocity/rho0=${item.rho0}/seed=${item.seed}'"
+    # U(rho0) of each MD run of the sweep (paragraph after Eq. (3)): one Hydra multirun of
+    # wave_velocity jobs on the machine's cores (conf/wave_velocity_grid.yaml).
+    cmd: python stages/wave_velocity.py --config-name wave_velocity_grid -m
     deps:
       - stages/wave_velocity.py
       - conf/wave_velocity.yaml
+      - conf/wave_velocity_grid.yaml
       - conf/md_sweep.yaml
       - conf/md_run.yaml
       - conf/analysis
+      - conf/hydra/launcher/cores.yaml
       - conf/base
       - src/kinwave/__init__.py
       - src/kinwave/numba_cache.py
@@ -161,7 +158,7 @@ stages:
       - src/kinwave/analysis
       - src/kinwave/io
       - src/kinwave/pipeline
-      - data/md/rho0=${item.rho0}/seed=${item.seed}/trajectory.h5
+      - data/md/sweep
       - conf/paper.yaml
       - conf/sweep.yaml
     params:
@@ -171,8 +168,11 @@ stages:
       - conf/analysis/fields.yaml:
       - conf/analysis/steady.yaml:
       - conf/analysis/waves.yaml:
+      - conf/sweep.yaml:
+          - rho0
+          - seeds
     outs:
-      - data/wave_velocity/rho0=${item.rho0}/seed=${item.seed}
+      - data/wave_velocity
   wave_velocity_table:
     # U(rho0) pooled over seeds against dj/drho (Eq. (3)) and the paper's four values.
     cmd: python stages/wave_velocity_table.py flux_density=paper_figures/flux_density.json out_dir=data/wave_velocity_table figures_dir=paper_figures

@@ -1,8 +1,9 @@
 # The MD runs of the wave-velocity sweep (paper, paragraph after Eq. (3): "we measure the wave
 # velocities for several values of rho_o (keeping all other parameters fixed as above)"):
-# conf/md_run.yaml (the paper scene's parameters) with the sweep's duration. Used by the DVC matrix
-# stage md_sweep (stages/md_run.py --config-name md_sweep rho0=.. seed=..) and, as the `md` node,
-# by stages/wave_velocity.py when it runs the MD in-process.
+# conf/md_run.yaml (the paper scene's parameters) with the sweep's duration. One run by hand:
+# stages/md_run.py --config-name md_sweep rho0=.. seed=..; the whole grid: conf/md_sweep_grid.yaml
+# (the DVC stage md_sweep). As the `md` node, the scene of stages/wave_velocity.py (which runs
+# the MD in-process when given no trajectory), wave_sensitivity and kinetic_limit.
 defaults:
   - md_run
   - _self_

@@ -3,9 +3,10 @@
     .venv/bin/python scripts/stage_times.py        # after `dvc repro` (`make paper` runs both)
 
 The stage wrapper (kinwave.pipeline.stage_wrapper) records every run it makes in the untracked
-``.kinwave/runs/``: the stage, when it started, its wall time and its command-line arguments. This
-script matches each stage of dvc.lock (the commands of the last `dvc repro`, with every matrix item
-resolved) to the record whose arguments are that command's, and writes
+``.kinwave/runs/``: the stage, when it started, its wall time and its command-line arguments; a
+Hydra multirun (the sweep stages) leaves one more for the whole sweep
+(kinwave.pipeline.multirun_record). This script matches each stage of dvc.lock (the commands of
+the last `dvc repro`) to the record whose arguments are that command's, and writes
 
 - ``.kinwave/stage_times.json``: ``{stage: seconds, ..., "total_s": sum}``, flat numbers, shown by
   `dvc metrics show` (a top-level ``metrics:`` entry of dvc.yaml);

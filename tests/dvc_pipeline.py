@@ -77,15 +77,18 @@ def config_files(name: str, conf: Path) -> set[Path]:
         for entry in (yaml.safe_load(path.read_text()) or {}).get("defaults", []):
             if isinstance(entry, dict):
                 (group, option), = entry.items()
-                if str(group).startswith("override ") or option is None:
+                if option is None:
                     continue
-                target = f"{group.split('@')[0].replace('optional ', '')}/{option}"
+                target = f"{group.split('@')[0].replace('optional ', '').replace('override ', '')}/{option}"
             else:
                 target = str(entry).replace("optional ", "").split("@")[0]
                 if target == "_self_":
                     continue
+            # an entry of a group's file is relative to that group (Hydra's rule), unless absolute
+            group_dir = path.parent.relative_to(conf)
+            target = target[1:] if target.startswith("/") else (group_dir / target).as_posix()
             candidate = conf / f"{target}.yaml"
-            if candidate.is_file() or not target.startswith("hydra/"):
+            if candidate.is_file() or not target.startswith("hydra/"):  # hydra/...: or a plugin's own
                 todo.append(candidate)
     return seen
 

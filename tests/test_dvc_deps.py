@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from omegaconf import OmegaConf
 from dvc_pipeline import ROOT, load_stages, missing_params, order_problems, runs, uncovered
 
 STAGES = load_stages()
@@ -62,13 +63,24 @@ def test_no_merge_markers_in_dvc_yaml():
                 if line.lstrip().startswith(("# >>>", "# <<<"))]
 
 
-def test_sweep_grid_is_read_from_conf_sweep():
+@pytest.mark.parametrize("stage, grid", [("md_sweep", "md_sweep_grid"), ("wave_velocity", "wave_velocity_grid")])
+def test_sweep_grid_is_read_from_conf_sweep(stage, grid):
+    """The two sweep stages are Hydra multiruns over the grid of conf/sweep.yaml, read from it (not
+    restated) through hydra.sweeper.params, on the cores launcher."""
+    from hydra import compose, initialize_config_dir
+
+    import kinwave.pipeline.stage_wrapper  # noqa: F401  (registers the kw_csv resolver)
+
     sweep = yaml.safe_load((ROOT / "conf" / "sweep.yaml").read_text())
     assert set(sweep) >= {"rho0", "seeds"}
-    raw = yaml.safe_load((ROOT / "dvc.yaml").read_text())
-    assert "conf/sweep.yaml" in raw["vars"]
-    for name in ("md_sweep", "wave_velocity"):
-        assert STAGES[name]["matrix"] == {"rho0": "${rho0}", "seed": "${seeds}"}, name
+    argv = STAGES[stage]["cmd"].split()
+    assert argv[argv.index("--config-name") + 1] == grid and "-m" in argv and "matrix" not in STAGES[stage]
+    assert "conf/sweep.yaml" in STAGES[stage]["deps"] and f"conf/{grid}.yaml" in STAGES[stage]["deps"]
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose(config_name=grid, return_hydra_config=True)
+    params = OmegaConf.to_container(cfg.hydra.sweeper.params, resolve=True)
+    assert params == {"rho0": ",".join(str(r) for r in sweep["rho0"]), "seed": ",".join(str(k) for k in sweep["seeds"])}
+    assert cfg.hydra.launcher._target_.endswith("JoblibLauncher")
 
 
 # --- the checks fail where they should -------------------------------------------------------

@@ -123,3 +123,19 @@ stages:
     assert matched["md_sweep@10.0-0"] is None and matched["md_sweep@10.0-1"]["wall_s"] == 3.0  # the latest
     assert stage_times.summary(matched) == {"md_sweep@10.0-1": 3.0, "total_s": 3.0}
     assert stage_times.ordered(list(matched), ["md_sweep", "report"]) == list(matched)
+
+
+def test_a_multirun_stage_takes_the_time_of_the_whole_sweep(tmp_path):
+    """A sweep stage (one Hydra multirun) is timed by the record of the multirun, not by its jobs'
+    records, whose times overlap on a parallel launcher."""
+    from kinwave.pipeline import multirun_record
+
+    lock = "schema: '2.0'\nstages:\n  md_sweep:\n    cmd: python stages/md_run.py --config-name md_sweep_grid -m\n"
+    commands = stage_times.stage_commands(lock)
+    path = multirun_record.write("md_run", commands["md_sweep"], started="2026-01-01T00:00:00", wall_s=41.0,
+                                 root=tmp_path)
+    assert path.parent == tmp_path / ".kinwave" / "runs" / "md_run" and path.name.startswith("multirun-")
+    job = tmp_path / ".kinwave" / "runs" / "md_run" / "job.json"   # a job of the sweep: its own argv
+    job.write_text(json.dumps({"argv": ["rho0=10.0", "seed=0"], "wall_s": 30.0, "started": "2026-01-01T00:00:01"}))
+    matched = stage_times.match(commands, stage_times.load_records(tmp_path / ".kinwave" / "runs"))
+    assert matched["md_sweep"]["multirun"] is True and stage_times.summary(matched) == {"md_sweep": 41.0, "total_s": 41.0}

@@ -9,6 +9,10 @@ hydra:
     config:
       override_dirname:
         exclude_keys: [out_dir, figures_dir, progress]
+  # the wall time of a whole multirun, untracked (.kinwave/runs/; kinwave.pipeline.multirun_record)
+  callbacks:
+    multirun_record:
+      _target_: kinwave.pipeline.multirun_record.MultirunRecord
   run:
     dir: .hydra_runs/${hydra.job.name}/${now:%Y%m%d-%H%M%S-%f}
   sweep:

@@ -2,7 +2,7 @@
 
 One index per stage and output folder, ``<folder>/<stage>.catalog.json``. Why not one file for the
 whole repository: DVC gives every output to exactly one stage and deletes it before rerunning that
-stage, and a matrix stage (``md_sweep``) runs as many DVC stages in as many folders; an index per
+stage, and a sweep stage (``md_sweep``) runs as many Hydra jobs in as many folders; an index per
 (stage, folder) is an output of the one DVC stage that writes the folder, so rerunning a stage
 never touches another stage's entries, and two Hydra jobs in two folders never share a file. An
 index holds the stage's runs in that folder::

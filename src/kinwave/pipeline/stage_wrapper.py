@@ -29,9 +29,10 @@ What the wrapper guarantees, so that no stage has to:
 - the stage's wall time and the run's provenance that varies from run to run (time, host, commit)
   go to an untracked record under ``.kinwave/`` (:func:`write_run_record`), never into the outputs.
 
-Importing this module registers the OmegaConf resolver ``kw_run_name`` used in ``conf/`` to give
-every Hydra job (and every multirun job) its own output directory:
-``out_dir: data/runs/<stage>/${kw_run_name:${hydra:job.override_dirname}}``.
+Importing this module registers the OmegaConf resolvers used in ``conf/``: ``kw_run_name`` gives
+every Hydra job (and every multirun job) its own output directory
+(``out_dir: data/runs/<stage>/${kw_run_name:${hydra:job.override_dirname}}``), ``kw_path_key`` names
+a job's untracked side files, ``kw_csv`` turns a grid of conf/sweep.yaml into a Hydra sweep.
 """
 
 from __future__ import annotations
@@ -63,6 +64,12 @@ def run_name(override_dirname: str) -> str:
     return name or "default"
 
 
+def sweep_values(values: Any) -> str:
+    """A list of a config (``[10.0, 15.0]``) as the values of a Hydra sweep override (``10.0,15.0``):
+    the grids of conf/sweep.yaml in ``hydra.sweeper.params``."""
+    return ",".join(str(v) for v in values)
+
+
 def path_key(path: str) -> str:
     """16 hex digits naming a folder by its path (for untracked side files of a job, whatever its length)."""
     return hashlib.sha256(str(path).encode()).hexdigest()[:16]
@@ -72,6 +79,8 @@ if not OmegaConf.has_resolver("kw_run_name"):
     OmegaConf.register_new_resolver("kw_run_name", run_name)
 if not OmegaConf.has_resolver("kw_path_key"):
     OmegaConf.register_new_resolver("kw_path_key", path_key)
+if not OmegaConf.has_resolver("kw_csv"):
+    OmegaConf.register_new_resolver("kw_csv", sweep_values)
 
 
 def config_dict(cfg: DictConfig) -> dict[str, Any]:

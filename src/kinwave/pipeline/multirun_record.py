@@ -1,0 +1,52 @@
+"""The untracked run record of a whole Hydra multirun (a sweep's wall time), beside its jobs' own.
+
+Every job of a multirun runs under the stage wrapper and leaves its own record
+(:func:`kinwave.pipeline.stage_wrapper.write_run_record`); with a parallel launcher their times
+overlap, so none of them, nor their sum, is what the sweep took. This Hydra callback, configured
+for every stage in conf/base/hydra.yaml, writes ``.kinwave/runs/<job name>/multirun-<key>.json``
+when a multirun ends: when it started, its wall time, the number of jobs and the command-line
+arguments, which ``scripts/stage_times.py`` matches to a DVC stage's command.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from hydra.experimental.callback import Callback
+from omegaconf import DictConfig
+
+from kinwave.io import provenance, safe_write
+from kinwave.pipeline.stage_wrapper import RECORD_DIR, project_root
+
+
+class MultirunRecord(Callback):
+    """Hydra callback: on_multirun_start notes the time, on_multirun_end writes the record."""
+
+    def __init__(self) -> None:
+        self._started: str | None = None
+        self._clock = 0.0
+
+    def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
+        self._started, self._clock = provenance.now_utc(), time.perf_counter()
+
+    def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
+        if self._started is None:
+            return
+        write(str(config.hydra.job.name), sys.argv[1:], started=self._started,
+              wall_s=time.perf_counter() - self._clock, root=project_root())
+
+
+def write(stage: str, argv: list[str], *, started: str, wall_s: float, root: Path) -> Path:
+    """Write the record of one multirun of ``stage`` made with ``argv``; returns its path."""
+    key = hashlib.sha256("\0".join(argv).encode()).hexdigest()[:16]
+    path = root / RECORD_DIR / "runs" / stage / f"multirun-{key}.json"
+    record = {"stage": stage, "multirun": True, "started": started, **provenance.run_facts(root),
+              "wall_s": round(wall_s, 3), "argv": argv}
+    path.parent.mkdir(parents=True, exist_ok=True)
+    safe_write.write_text(path, json.dumps(record, indent=2) + "\n")
+    return path
