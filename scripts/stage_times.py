@@ -64,11 +64,16 @@ def load_records(folder: Path) -> list[dict[str, Any]]:
 
 
 def match(commands: dict[str, list[str]], records: list[dict[str, Any]]) -> dict[str, dict[str, Any] | None]:
-    """Each stage -> the latest record made with exactly its arguments, or None."""
+    """Each stage -> the latest record made with exactly its arguments, or None. A multirun's own
+    record comes before its jobs' (a parallel launcher's jobs may carry the parent's arguments)."""
     latest: dict[tuple[str, ...], dict[str, Any]] = {}
+
+    def rank(record: dict[str, Any]) -> tuple[bool, str]:
+        return bool(record.get("multirun")), str(record.get("started", ""))
+
     for record in records:
         key = tuple(record["argv"])
-        if key not in latest or str(record.get("started", "")) > str(latest[key].get("started", "")):
+        if key not in latest or rank(record) > rank(latest[key]):
             latest[key] = record
     return {stage: latest.get(tuple(argv)) for stage, argv in commands.items()}
 
