@@ -1,0 +1,1 @@
+"""Schemas of the config groups shared by the analysis stages (conf/analysis/*.yaml)."""

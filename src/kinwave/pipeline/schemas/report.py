@@ -1,0 +1,55 @@
+"""Schema of conf/report.yaml: the replication report's rows (the paper's number beside ours), its
+figures and sections (kinwave.pipeline.report reads them; keys it does without are omittable)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from kinwave.io.config_schema import at_least, non_empty, omittable, positive
+from kinwave.pipeline.schemas.base import Base
+from kinwave.pipeline.schemas.paper import Paper
+
+
+@dataclass(frozen=True)
+class Row:
+    """One row of the report: what is compared, where our value is, the paper's value and words."""
+
+    quantity: str = non_empty()          # what is compared, in the paper's terms
+    source: str = non_empty()            # the stage output (JSON or CSV) holding our value
+    value: str = non_empty()             # its key path (JSON) or column (CSV)
+    error: str = non_empty(omittable=True)
+    error_kind: str = omittable()
+    divide_by: str = non_empty(omittable=True)   # key path: value and error in its units
+    where: dict[str, float | str] = omittable()  # CSV: the columns selecting the row
+    paper_value: float | None = omittable()
+    paper_error: float | None = at_least(0, omittable=True)
+    paper_precision: float = positive(omittable=True)   # half a unit of the paper's last digit
+    paper_quote: str = omittable()
+    paper_where: str = omittable()
+    config_keys: list[str] = non_empty(omittable=True)   # config entries shown beside the catalogue id
+    note: str = omittable()              # shown when the verdict is "differs"
+
+
+@dataclass(frozen=True)
+class Figure:
+    """A figure of the report: ours beside the paper's caption."""
+
+    name: str = non_empty()
+    file: str = non_empty()
+    paper: str = omittable()             # the paper's caption, or why the paper has none
+
+
+@dataclass(frozen=True)
+class Config(Base):
+    """conf/report.yaml as stage report receives it."""
+
+    paper: Paper
+    seed: int = at_least(0)
+    title: str = non_empty()
+    intro: str = non_empty()
+    agreement_sigma: float = positive()  # "agrees": |difference| <= this x sigma
+    rows: list[Row]
+    figures: list[Figure]
+    accuracy: dict[str, Any]             # free-form notes
+    sections: list[str] = non_empty(omittable=True)   # generated Markdown files included after the table
