@@ -27,7 +27,8 @@ def test_every_bad_input_is_rejected_clearly(tmp_path: Path) -> None:
 def test_a_bad_input_through_the_stage_is_one_line_and_exit_2(tmp_path: Path) -> None:
     err, traceback_shown = fault_fuzz._process("md_run", [*fault_fuzz.SMALL, f"out_dir={tmp_path / 'o'}",
                                                           "duration=nan"], tmp_path)
-    assert err is not None and "config key 'duration' = nan: must be a finite number in (0, inf)" in err
+    # refused by the schema's type check (kinwave.pipeline.schemas.md_run) before run_config's ranges
+    assert err == "[kinwave] stage md_run failed: ConfigError: config key 'duration' = nan: must be a finite number"
     assert not traceback_shown
     assert not (tmp_path / "o").exists()  # rejected before any file or folder was made
 

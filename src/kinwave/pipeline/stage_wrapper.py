@@ -13,6 +13,9 @@ A stage script imports the library inside ``main`` (only the wrapper at its top)
 
 What the wrapper guarantees, so that no stage has to:
 
+- the resolved config is checked against the typed schema of its config file
+  (:mod:`kinwave.pipeline.schemas`) before the stage function runs and before any file is touched:
+  a string or NaN where a number belongs, a key the stage does not have, stops it naming the key;
 - every output is written to a temporary file beside its final path and renamed onto it only when
   the stage function has returned: a stage that fails leaves every earlier result as it was and no
   half-written file behind;
@@ -24,8 +27,9 @@ What the wrapper guarantees, so that no stage has to:
   removing the checkpoints of a finished run);
 - a stage that fails on its input or its surroundings (a ValueError such as a config value out of
   range, one of kinwave's own errors, an OSError such as a full disk) ends with exit code 2 and
-  one line naming the error, no traceback (``KINWAVE_TRACEBACK=1`` shows it); anything else is
-  a bug and keeps its traceback;
+  one line naming the error, no traceback (``KINWAVE_TRACEBACK=1`` shows it); so does a command
+  line Hydra cannot compose (an unknown key, an override it cannot parse), with Hydra's message;
+  anything else is a bug and keeps its traceback (exit 1);
 - the stage's wall time and the run's provenance that varies from run to run (time, host, commit)
   go to an untracked record under ``.kinwave/`` (:func:`write_run_record`), never into the outputs.
 
@@ -51,8 +55,8 @@ from typing import Any, TextIO
 
 from omegaconf import DictConfig, OmegaConf
 
-from kinwave.io import catalog, provenance, safe_write
-from kinwave.pipeline import config_refs
+from kinwave.io import catalog, config_schema, provenance, safe_write
+from kinwave.pipeline import config_refs, schemas
 
 RECORD_DIR = ".kinwave"
 
@@ -245,14 +249,27 @@ def _reported(exc: BaseException) -> bool:
     return isinstance(exc, RuntimeError) and type(exc).__module__.startswith("kinwave.")
 
 
-def run_stage(name: str, fn: Callable[[DictConfig, Outputs], None], cfg: DictConfig) -> list[Path]:
-    """Run one stage function under the guarantees of this module (used by :func:`stage`)."""
+def check_config(conf: dict[str, Any], config_name: str) -> None:
+    """ConfigError unless the resolved ``conf`` is what the schema of ``conf/<config_name>.yaml``
+    (kinwave.pipeline.schemas) describes; no check for a config this package has no schema of."""
+    schema = schemas.schema_for(config_name)
+    if schema is not None:
+        config_schema.validate(conf, schema)
+
+
+def run_stage(name: str, fn: Callable[[DictConfig, Outputs], None], cfg: DictConfig,
+              config_name: str | None = None) -> list[Path]:
+    """Run one stage function under the guarantees of this module (used by :func:`stage`): the
+    config, composed from ``conf/<config_name>.yaml`` (default: ``name``), is resolved and checked
+    against its schema before the function runs and before any file is touched."""
     root = project_root()
     out = Outputs(name, cfg, root)
     start, clock = provenance.now_utc(), time.perf_counter()
     _log(f"stage {name}: started")
     try:
-        cfg = out.cfg = OmegaConf.create(config_dict(cfg))  # the ``ref:`` values resolved
+        conf = config_dict(cfg)  # the ``ref:`` values resolved
+        check_config(conf, config_name or name)
+        cfg = out.cfg = OmegaConf.create(conf)
         fn(cfg, out)
         entries = out.commit()
     except BaseException as exc:
@@ -314,11 +331,14 @@ def stage(name: str, config_name: str | None = None) -> Callable[[Callable[[Dict
 
     def decorate(fn: Callable[[DictConfig, Outputs], None]) -> Callable[[], None]:
         import hydra
+        from hydra.core.hydra_config import HydraConfig
 
         conf_dir = Path(sys.modules[fn.__module__].__file__).resolve().parents[1] / "conf"  # type: ignore[arg-type]
+        entered: list[bool] = []
 
         def task(cfg: DictConfig) -> None:
-            run_stage(name, fn, cfg)
+            entered.append(True)
+            run_stage(name, fn, cfg, HydraConfig.get().job.config_name)  # --config-name may name another
 
         # Hydra names the job (hydra.job.name, the .hydra_runs/ folder) after the task's module.
         task.__module__ = f"stages.{name}"
@@ -329,7 +349,15 @@ def stage(name: str, config_name: str | None = None) -> Callable[[Callable[[Dict
             if any(arg in ("--help", "-h") for arg in sys.argv[1:]):
                 sys.stdout.write(stage_help(name, conf_dir, config_name or name))
                 return
-            hydra_main()
+            try:
+                hydra_main()
+            except SystemExit as exc:
+                # Hydra ends with 1 when it cannot compose the config (an unknown key, an override it
+                # cannot parse), having printed why: that is bad input, the project's exit 2. Once
+                # the stage has been entered, 1 is what Hydra makes of a bug (with its traceback).
+                if exc.code == 1 and not entered:
+                    raise SystemExit(2) from None
+                raise
 
         return main
 
