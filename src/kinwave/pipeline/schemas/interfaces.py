@@ -78,6 +78,7 @@ class Config(Base):
     rho_min: float = at_least(0)   # densities drawn from [rho_min, rho_max], units of R
     rho_max: float = positive()
     n0: int = at_least(1)          # Fig. 4's N0
+    workers: int = at_least(1)     # processes the independent runs are spread over
     fig3: Fig3
     contrast: Contrast
     slope: Slope

@@ -58,7 +58,7 @@ class Cost:
 
     duration: float = positive()
     repeats: int = at_least(1)
-    basis: str = non_empty()              # what "cheapest" means (a key of the timings)
+    step_cost: dict[str, float] = positive()   # CPU time of one step per integrator, in Verlet steps
 
 
 @dataclass(frozen=True)
