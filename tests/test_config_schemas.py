@@ -198,11 +198,11 @@ SWEEP = yaml.safe_load((CONF / "sweep.yaml").read_text())
 
 
 def _dvc_call(stage: dict[str, Any]) -> tuple[str, list[str]]:
-    """The config a dvc.yaml stage composes and the overrides its command passes (a matrix stage
+    """The config a dvc.yaml stage composes and the overrides its command passes (a multirun's job
     at the sweep's first rho0 and seed)."""
-    cmd = " ".join(str(stage["cmd"]).split())
-    cmd = cmd.replace("${item.rho0}", str(SWEEP["rho0"][0])).replace("${item.seed}", str(SWEEP["seeds"][0]))
-    argv = shlex.split(cmd)[2:]
+    argv = shlex.split(" ".join(str(stage["cmd"]).split()))[2:]
+    if "-m" in argv:
+        argv = [a for a in argv if a != "-m"] + [f"rho0={SWEEP['rho0'][0]}", f"seed={SWEEP['seeds'][0]}"]
     if "--config-name" in argv:
         i = argv.index("--config-name")
         argv = argv[:i] + argv[i + 2:]
@@ -235,7 +235,7 @@ def test_the_config_dvc_passes_fits_its_schema(stage):
 def _own_leaves(node: dict[Any, Any], prefix: tuple[Any, ...] = ()):
     """The key paths of the scalar leaves of a config file's own YAML (lists not entered)."""
     for k, v in node.items():
-        if k == "defaults":
+        if k in ("defaults", "hydra"):
             continue
         if isinstance(v, dict):
             yield from _own_leaves(v, (*prefix, k))
@@ -243,14 +243,21 @@ def _own_leaves(node: dict[Any, Any], prefix: tuple[Any, ...] = ()):
             yield (*prefix, k)
 
 
+def _get(conf: dict[str, Any], path: tuple[Any, ...]) -> Any:
+    for part in path:
+        conf = conf[part]
+    return conf
+
+
 def _first_number(name: str) -> tuple[Any, ...]:
-    """The key path of the first float (else int) leaf of the stage's own config file, as resolved."""
+    """The key path of the first float (else int) leaf of the stage's own config file, as resolved
+    (of the whole config for a file with no number of its own, such as a sweep's grid)."""
     conf = _composed(name)
     leaves = []
-    for path in _own_leaves(yaml.safe_load((CONF / f"{name}.yaml").read_text())):
-        value: Any = conf
-        for part in path:
-            value = value[part]
+    own = list(_own_leaves(yaml.safe_load((CONF / f"{name}.yaml").read_text())))
+    numbers = [p for p in own if type(_get(conf, p)) in (float, int)]
+    for path in numbers or list(_own_leaves(conf)):
+        value = _get(conf, path)
         if type(value) in (float, int):
             leaves.append((type(value) is not float, path))
     return min(leaves, key=lambda t: t[0])[1]
