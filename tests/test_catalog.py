@@ -204,6 +204,14 @@ def test_show_joins_the_untracked_run_record(root, capsys):
     (root / ".kinwave" / "runs" / "old.json").write_text(json.dumps({"stage": "s", "outputs": ["data/s/r.json"]}))
     assert cli_main(["catalog", "--root", str(root), "verify"]) == 0
     assert "skipped run record .kinwave/runs/old.json" in capsys.readouterr().err
+    # the record of a whole multirun (its wall time only) is no job's and is passed over in silence
+    from kinwave.pipeline import multirun_record
+
+    multirun_record.write("s", ["-m"], started="2026-01-01T00:00:00+00:00", wall_s=9.0, root=root)
+    (root / ".kinwave" / "runs" / "old.json").unlink()
+    assert cli_main(["catalog", "--root", str(root), "verify"]) == 0
+    assert "skipped" not in capsys.readouterr().err
+    assert catalog.search(root=root)["run.wall_s"].tolist() == [1.25]
 
 
 def test_changed_and_missing_files_are_not_served(root):

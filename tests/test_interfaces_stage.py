@@ -17,7 +17,7 @@ ROOT = Path(__file__).resolve().parents[1]
 REDUCED = [
     "n0=600", "fig3.n0=60", "contrast.runs_paper=2", "contrast.runs_many=6", "contrast.n_linear=11",
     "contrast.n_log=12", "slope.runs=6", "count.n0=100", "count.seeds=30", "march.n0=300",
-    "march.steps=[10,100]", "march.repeats=1",
+    "march.steps=[10,100]", "march.repeats=1", "workers=1",
 ]
 OUTPUTS = ["fig3_interfaces.png", "fig4_contrast.png", "interfaces_speed_vs_error.png", "interfaces.json",
            "interfaces.h5"]
@@ -56,9 +56,10 @@ def test_stage_writes_registered_outputs(tmp_path):
 @pytest.mark.slow
 def test_multirun_writes_one_output_dir_per_job(tmp_path):
     out = f"out_dir='{tmp_path}/" + "${kw_run_name:${hydra:job.override_dirname}}'"  # quoted: an interpolation
-    _run(["-m", "n0=300,400", "seed=0,1", *[a for a in REDUCED if not a.startswith("n0=")], out])
+    # two jobs (tests/test_sweeps.py runs 2 x 2 grids through each launcher)
+    _run(["-m", "n0=300,400", "seed=1", *[a for a in REDUCED if not a.startswith("n0=")], out])
     dirs = sorted(p.name for p in tmp_path.iterdir())
-    assert len(dirs) == 4, dirs
+    assert dirs == ["n0=300,seed=1", "n0=400,seed=1"], dirs
     jsons = [json.loads((tmp_path / d / "interfaces.json").read_text()) for d in dirs]
-    assert sorted((j["model"]["n0"], j["model"]["seed"]) for j in jsons) == [(300, 0), (300, 1), (400, 0), (400, 1)]
-    assert len({j["m0"] for j in jsons}) == 4  # nothing overwritten: four different runs
+    assert [(j["model"]["n0"], j["model"]["seed"]) for j in jsons] == [(300, 1), (400, 1)]
+    assert len({j["m0"] for j in jsons}) == 2  # nothing overwritten: two different runs

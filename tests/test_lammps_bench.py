@@ -62,15 +62,14 @@ def test_every_variant_is_compiled_before_it_is_timed(capsys: pytest.CaptureFixt
     """A cold numba cache must not be timed: each integrator and thread count first runs
     COMPILE_STEPS untimed steps, then its timed repeats."""
     calls: list[tuple[str, int, int]] = []
-    real = bench._time_kinwave
 
     def spy(integrator: str, threads: int = 1):
-        timed = real(integrator, threads)
-
-        def wrapped(state, tube, grains, steps):
+        # what the bench calls, in order, is what is checked: no kernel needs to run (the threaded
+        # kernels' first compile alone takes ~30 s; tests/test_md_threads.py runs them)
+        def timed(state, tube, grains, steps):
             calls.append((integrator, threads, steps))
-            return timed(state, tube, grains, steps)
-        return wrapped
+            return 1e-4 * steps, {"cpu_seconds": 1e-4 * steps}
+        return timed
 
     monkeypatch.setattr(bench, "_time_kinwave", spy)
     assert bench.main(["--sizes", "375", "--steps", "20", "--repeats", "2", "--warmup-time", "0",

@@ -38,6 +38,7 @@ REDUCED = """\
 defaults:
   - interfaces
   - _self_
+workers: 1
 fig3: {n0: 40}
 contrast: {runs_paper: 2, runs_many: 3, n_linear: 5, n_log: 5}
 slope: {runs: 3}

@@ -301,6 +301,8 @@ def _run_records(root: Path) -> dict[tuple[str, str], dict[str, Any]]:
     for path in sorted(base.rglob("*.json")):
         try:
             rec = json.loads(path.read_text())
+            if isinstance(rec, dict) and rec.get("multirun"):
+                continue  # a whole sweep's wall time (kinwave.pipeline.multirun_record): its jobs have their own
             outputs = rec["outputs"]
             pairs = [(str(o["path"]), str(o["sha256"])) for o in outputs]
         except (OSError, ValueError, KeyError, TypeError) as exc:
