@@ -59,7 +59,7 @@ def test_multirun_writes_one_output_dir_per_job(tmp_path):
     # two jobs (tests/test_sweeps.py runs 2 x 2 grids through each launcher)
     _run(["-m", "n0=300,400", "seed=1", *[a for a in REDUCED if not a.startswith("n0=")], out])
     dirs = sorted(p.name for p in tmp_path.iterdir())
-    assert dirs == ["n0=300,seed=1", "n0=400,seed=1"], dirs
+    assert len(dirs) == 2 and all(d.endswith(",seed=1,slope.runs=6,workers=1") for d in dirs), dirs
     jsons = [json.loads((tmp_path / d / "interfaces.json").read_text()) for d in dirs]
     assert [(j["model"]["n0"], j["model"]["seed"]) for j in jsons] == [(300, 1), (400, 1)]
     assert len({j["m0"] for j in jsons}) == 2  # nothing overwritten: two different runs
