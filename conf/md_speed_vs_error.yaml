@@ -93,8 +93,9 @@ cost:
     verlet: 1.0             # time of one step relative to one velocity-Verlet step at the scene's N: both
     gear5: 1.25             # make one force evaluation per step, Gear-5 adds a predictor and a corrector of
                             # six derivatives: 1.23 and 1.28 measured (kinwave bench md, N = 375, two
-                            # machines). Each run measures it again (timings_file: step_cost_measured),
-                            # and the CPU s per simulated s of each setting (median of `repeats`)
+                            # machines); this study measured 1.32, 1.27, 1.21 at dt = 2.5e-5, 5e-5, 1e-4.
+                            # Each run measures it again (timings_file: step_cost_measured, and whether
+                            # the model orders the settings as the measured CPU s per simulated s do)
 
 recommendation:
   fraction: 0.5             # accepted: |bias| + 2 sigma_bias < 0.5 x the statistical error of the

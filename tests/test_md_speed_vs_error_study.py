@@ -35,6 +35,22 @@ def test_measured_costs_are_only_in_the_timings(small):
     assert all(c["cpu_s_per_simulated_s"] > 0 for c in timings["cost"].values())
     assert "cpu_s_per_simulated_s" not in json.dumps(result) and "seconds" not in json.dumps(result["cost"])
     assert timings["step_cost_measured"]["verlet"] == 1.0 and timings["step_cost_measured"]["gear5"] > 0
+    assert isinstance(timings["model_ranks_as_measured"], bool)
+    assert list(timings["phase_seconds"])[:2] == ["warm-up", "stability scan"] and "observables" in timings["phase_seconds"]
+
+
+def test_the_measured_step_cost_compares_integrators_at_the_same_dt():
+    # CPU s per simulated s: Verlet's step dearer at its larger dt, Gear-5 1.3x Verlet at 5e-5
+    costs = {"verlet@5e-05": {"cpu_s_per_simulated_s": 0.4}, "verlet@0.0002": {"cpu_s_per_simulated_s": 0.2},
+             "gear5@5e-05": {"cpu_s_per_simulated_s": 0.52}, "gear5@0.0001": {"cpu_s_per_simulated_s": 0.3}}
+    settings = [("verlet", 5e-5), ("verlet", 2e-4), ("gear5", 5e-5), ("gear5", 1e-4)]
+    got = md_speed_vs_error.measured_step_cost(costs, settings)
+    assert got["verlet"] == 1.0 and abs(got["gear5"] - 1.3) < 1e-12
+    model = {md_speed_vs_error.key(s): md_speed_vs_error.model_cost(s, {"verlet": 1.0, "gear5": 1.3}) for s in settings}
+    measured = {k: c["cpu_s_per_simulated_s"] for k, c in costs.items()}
+    assert md_speed_vs_error.ranks_alike(model, measured)
+    measured["verlet@0.0002"] = 0.6   # dearer than verlet at 5e-5: the model's order no longer holds
+    assert not md_speed_vs_error.ranks_alike(model, measured)
 
 
 def test_the_cost_model_is_step_cost_over_dt(small):

@@ -73,3 +73,20 @@ def test_an_md_run_reports_its_progress_in_a_log(capsys: pytest.CaptureFixture[s
     run(state, tube, grains, dt=5e-5, n_steps=400, sample_every=100, progress=True)
     lines = capsys.readouterr().err.splitlines()
     assert lines and lines[-1].startswith("MD verlet: 400/400 steps (100 %), t = 0.020 s")
+
+
+def test_phases_tell_and_keep_the_time_of_each():
+    import io
+
+    from kinwave.io.progress import Phases
+
+    t = iter([0.0, 2.0, 2.5, 7.5])
+    out = io.StringIO()
+    phases = Phases("study", stream=out, clock=lambda: next(t))
+    phases.mark("warm-up")
+    phases.start("observables: 4 runs")
+    phases.mark("stability")
+    phases.mark("observables")
+    assert phases.seconds == {"warm-up": 2.0, "stability": 0.5, "observables": 5.0}
+    assert out.getvalue().splitlines() == ["study: warm-up done in 2.0 s", "study: observables: 4 runs",
+                                           "study: stability done in 0.5 s", "study: observables done in 5.0 s"]

@@ -85,3 +85,31 @@ class Progress:
         if self.tty:
             self.stream.write("\n")
             self.stream.flush()
+
+
+class Phases:
+    """The wall time of each phase of a long computation, told as each one ends (a line on
+    ``stream``, e.g. ``md_speed_vs_error: stability scan done in 12.3 s``) and kept in
+    :attr:`seconds`; :meth:`start` announces a long phase before it begins."""
+
+    def __init__(self, label: str, *, stream: TextIO | None = None,
+                 clock: Callable[[], float] | None = None) -> None:
+        self.label = label
+        self.stream = stream if stream is not None else sys.stderr
+        self._now = clock or time.perf_counter
+        self._since = self._now()
+        self.seconds: dict[str, float] = {}
+
+    def start(self, what: str) -> None:
+        """Say what is about to run (a phase that takes minutes)."""
+        self.stream.write(f"{self.label}: {what}\n")
+        self.stream.flush()
+
+    def mark(self, phase: str) -> float:
+        """``phase`` has ended: its seconds since the previous mark (or the start), told and kept."""
+        now = self._now()
+        self.seconds[phase] = round(now - self._since, 3)
+        self._since = now
+        self.stream.write(f"{self.label}: {phase} done in {self.seconds[phase]:.1f} s\n")
+        self.stream.flush()
+        return self.seconds[phase]

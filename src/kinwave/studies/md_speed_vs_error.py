@@ -42,6 +42,7 @@ from kinwave import numba_cache  # noqa: F401  (sets NUMBA_CACHE_DIR before numb
 from kinwave.analysis import dt_bias
 from kinwave.analysis import fields as kfields
 from kinwave.analysis import flux as kflux
+from kinwave.io.progress import Phases
 from kinwave.md.engine import BlowUpError, run, steps_per
 from kinwave.md.forces import contact, wall_forces
 from kinwave.md.init import n_particles
@@ -339,13 +340,21 @@ def model_cost(setting: Setting, step_cost: Mapping[str, float]) -> float:
 
 def measured_step_cost(costs: Mapping[str, Mapping[str, float]], settings: list[Setting]) -> dict[str, float]:
     """The CPU time of one step of each integrator relative to one Verlet step, from the measured
-    ``costs`` (CPU s per simulated s of each setting): medians over each integrator's settings of
-    cost x dt, the check of conf cost.step_cost."""
-    per_step: dict[str, list[float]] = {}
-    for s in settings:
-        per_step.setdefault(s[0], []).append(costs[key(s)]["cpu_s_per_simulated_s"] * s[1])
-    verlet = float(np.median(per_step["verlet"])) if "verlet" in per_step else float("nan")
-    return {i: float(np.median(v)) / verlet for i, v in per_step.items()}
+    ``costs`` (CPU s per simulated s of each setting): the median over the dts both were measured at
+    of the ratio to Verlet's at the same dt (a step's cost grows with dt, as the neighbour list is
+    rebuilt more often), the check of conf cost.step_cost; None for an integrator that shares no dt."""
+    cpu = {s: costs[key(s)]["cpu_s_per_simulated_s"] for s in settings}
+    out: dict[str, float | None] = {}
+    for integrator in sorted({s[0] for s in settings}):
+        ratios = [c / cpu[("verlet", s[1])] for s, c in cpu.items() if s[0] == integrator and ("verlet", s[1]) in cpu]
+        out[integrator] = float(np.median(ratios)) if ratios else None
+    return out  # type: ignore[return-value]
+
+
+def ranks_alike(model: Mapping[str, float], measured: Mapping[str, float]) -> bool:
+    """Whether ``model`` orders the settings by cost as ``measured`` does (every pair alike)."""
+    keys = sorted(model)
+    return all((model[a] < model[b]) == (measured[a] < measured[b]) for a in keys for b in keys if a != b)
 
 
 def _steps(duration: float, dt: float) -> int:
@@ -567,13 +576,16 @@ def study(scene: Scene, *, rho0: float, seed: int, integrator: str,
     engine = {"skin": scene.skin, "max_overlap": scene.max_overlap}
     integrators, dts = list(conf["integrators"]), conf["dts"]
     warm = float(conf["warmup"]["duration"])
+    phases = Phases("md_speed_vs_error")
     state = scene.warmed(rho0, seed, integrator=integrator, duration=warm)
+    phases.mark("warm-up")
 
     stab_s = conf["stability"]["duration"]
     stability = {i: stability_limit(state, tube, grains, integrator=i, dts=list(dts[i]), duration=stab_s,
                                     max_overlap=scene.max_overlap) for i in integrators}
     settings = [(i, float(dt)) for i in integrators for dt in dts[i]
                 if stability[i]["largest_stable_dt"] is not None and dt <= stability[i]["largest_stable_dt"]]
+    phases.mark("stability scan")
 
     t = conf["trajectory"]
     reference = (t["reference_integrator"], t["reference_dt"])
@@ -581,11 +593,14 @@ def study(scene: Scene, *, rho0: float, seed: int, integrator: str,
                                     dt=t["divergence_dt"], duration=t["divergence_duration"],
                                     perturbation=t["perturbation"], ceiling=t["ceiling"], **engine)
     horizon_s = horizon(divergence["rate_per_s"], t["amplification"])
+    phases.mark("divergence of two runs")
     traj = trajectory_deviations(state, tube, grains, settings, horizon_s=horizon_s, reference=reference, **engine)
     for r in traj.values():
         r["rms_deviation_over_radius"] = r["rms_deviation_cm"] / grains.radius
+    phases.mark("trajectory deviations")
     energy = energy_errors(state, tube, grains, settings, duration=conf["energy"]["duration"], reference=reference,
                            **engine)
+    phases.mark("energy balance")
     measured = {k: r for k, r in energy.items() if k != "reference"}
     order = {i: log_slope([r["dt"] for r in traj.values() if r["integrator"] == i],
                           [r["rms_deviation_cm"] for r in traj.values() if r["integrator"] == i]) for i in integrators}
@@ -602,9 +617,12 @@ def study(scene: Scene, *, rho0: float, seed: int, integrator: str,
     counts[key(obs_ref)] = max(counts[key(obs_ref)], o["reference_runs"])
     seeds = [int(seed) + r for r in range(max(counts.values()))]
     states = [state] + [scene.warmed(rho0, q, integrator=integrator, duration=warm) for q in seeds[1:]]
+    phases.mark("warm-up of the other seeds")
+    phases.start(f"observables: {sum(counts.values())} runs of {o['duration']:g} s on {o['workers']} processes")
     runs = observable_runs(states, tube, grains, obs_settings, counts=counts, duration=o["duration"],
                            settle=o["settle"], sample_interval=o["sample_interval"], n_regions=o["n_regions"],
                            n_blocks=o["n_blocks"], workers=o["workers"], **engine)
+    phases.mark("observables")
     blown = {k: v for k, v in runs.items() if isinstance(v, str)}
     if key(obs_ref) in blown:
         raise RuntimeError(f"the observables' reference run blew up: {blown[key(obs_ref)]}")
@@ -627,6 +645,7 @@ def study(scene: Scene, *, rho0: float, seed: int, integrator: str,
     step_cost = {i: float(conf["cost"]["step_cost"][i]) for i in integrators}
     cost = {k: model_cost(s, step_cost) for k, s in ((key(s), s) for s in [obs_ref] + settings)}
     rows = [{"key": k, **r, "cost": cost[k]} for k, r in bias["settings"].items()]
+    phases.mark("cost timing")
 
     recommendation: dict[str, Any] = {
         "fraction": rec_conf["fraction"], "stability_margin": rec_conf["stability_margin"],
@@ -639,6 +658,7 @@ def study(scene: Scene, *, rho0: float, seed: int, integrator: str,
         if float(other) != float(rho0):  # the scene itself is `paper_scene`
             s_rho = scene.warmed(float(other), seed, integrator=integrator, duration=warm)
             recommendation["sweep_scenes"][f"rho0={float(other):g}"] = _safe_choice(rows, s_rho, scene, conf)
+    phases.mark("recommendation (stability margin of each scene)")
     rec = recommendation["paper_scene"]
     chosen = None if rec is None else next(r for r in rows if r["key"] == rec["key"])
     # Resolution-limited: a cheaper setting than the choice fails only by its error bar (its point
@@ -681,5 +701,7 @@ def study(scene: Scene, *, rho0: float, seed: int, integrator: str,
     }
     timings = {"note": "medians of interleaved repeats on a machine that may be shared with other jobs",
                "cost": measured_cost, "step_cost_measured": measured_step_cost(measured_cost, settings + [obs_ref]),
-               "step_cost_model": step_cost}
+               "step_cost_model": step_cost,
+               "model_ranks_as_measured": ranks_alike(cost, {k: c["cpu_s_per_simulated_s"] for k, c in measured_cost.items()}),
+               "phase_seconds": phases.seconds}
     return result, timings
