@@ -27,6 +27,23 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
             tmp.unlink()
 
 
+def check_writable(folder: str | os.PathLike[str]) -> None:
+    """PermissionError (an OSError) naming ``folder`` unless a file can be created in it, or, where it
+    does not exist yet, in the nearest existing folder that would hold it: asked before a long
+    computation, so that a read-only output folder stops a run at its start, not at its end."""
+    target = Path(folder)
+    holder = target
+    while not holder.exists() and holder != holder.parent:
+        holder = holder.parent
+    probe = holder / f".kinwave-write-probe-{os.getpid()}"
+    try:
+        probe.touch()
+        probe.unlink()
+    except OSError as exc:
+        where = "" if holder == target else f" (its nearest existing path {holder})"
+        raise PermissionError(f"output folder {target}{where} is not writable: {exc.strerror}") from None
+
+
 def write_text(path: str | os.PathLike[str], text: str) -> Path:
     """Atomically write ``text`` to ``path``."""
     with atomic_path(path) as tmp:

@@ -16,6 +16,7 @@ What the wrapper guarantees, so that no stage has to:
 - the resolved config is checked against the typed schema of its config file
   (:mod:`kinwave.pipeline.schemas`) before the stage function runs and before any file is touched:
   a string or NaN where a number belongs, a key the stage does not have, stops it naming the key;
+  so does an output folder (``out_dir``, ``figures_dir``) it cannot write in;
 - every output is written to a temporary file beside its final path and renamed onto it only when
   the stage function has returned: a stage that fails leaves every earlier result as it was and no
   half-written file behind;
@@ -278,6 +279,9 @@ def run_stage(name: str, fn: Callable[[DictConfig, Outputs], None], cfg: DictCon
     try:
         conf = config_dict(cfg)  # the ``ref:`` values resolved
         check_config(conf, config_name or name)
+        for key in ("out_dir", "figures_dir"):
+            if isinstance(conf.get(key), str):
+                safe_write.check_writable(conf[key])
         cfg = out.cfg = OmegaConf.create(conf)
         fn(cfg, out)
         entries = out.commit()
