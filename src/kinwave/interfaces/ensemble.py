@@ -21,7 +21,7 @@ from kinwave.interfaces import theory
 from kinwave.interfaces.march import march
 from kinwave.interfaces.model import evolve, initial_state, simulate
 from kinwave.io import provenance
-from kinwave.workers import check_workers, map_in_order
+from kinwave.workers import map_in_order
 
 
 @dataclass(frozen=True)
@@ -144,7 +144,7 @@ def study(conf: Mapping[str, Any], paper: Mapping[str, Any]) -> Study:
     s_fig3, s_few, s_many, s_slope, s_count, s_march = np.random.SeedSequence(conf["seed"]).spawn(6)
     c, sl, late_c, cnt, mc = conf["contrast"], conf["slope"], conf["late"], conf["count"], conf["march"]
     n_paper = paper["fig3_remaining"]["value"]
-    workers = check_workers(conf["workers"])
+    workers = conf["workers"]
 
     fig3 = simulate(conf["fig3"]["n0"], *dens, [0.0, conf["fig3"]["t"]], seed=s_fig3, **model)
     t_lin = np.linspace(0.0, c["t_max_linear"], c["n_linear"])

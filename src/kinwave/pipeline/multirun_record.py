@@ -4,8 +4,7 @@ Every job of a multirun runs under the stage wrapper and leaves its own record
 (:func:`kinwave.pipeline.stage_wrapper.write_run_record`); with a parallel launcher their times
 overlap, so none of them, nor their sum, is what the sweep took. This Hydra callback, configured
 for every stage in conf/base/hydra.yaml, writes ``.kinwave/runs/<job name>/multirun-<key>.json``
-when a multirun ends: when it started, its wall time, the number of jobs and the command-line
-arguments, which ``scripts/stage_times.py`` matches to a DVC stage's command.
+when a multirun ends: when it started, its wall time and the command-line arguments, which ``scripts/stage_times.py`` matches to a DVC stage's command.
 """
 
 from __future__ import annotations
@@ -21,7 +20,7 @@ from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
 
 from kinwave.io import provenance, safe_write
-from kinwave.pipeline.stage_wrapper import RECORD_DIR, project_root
+from kinwave.pipeline.stage_wrapper import project_root, run_record_path
 
 
 class MultirunRecord(Callback):
@@ -44,9 +43,7 @@ class MultirunRecord(Callback):
 def write(stage: str, argv: list[str], *, started: str, wall_s: float, root: Path) -> Path:
     """Write the record of one multirun of ``stage`` made with ``argv``; returns its path."""
     key = hashlib.sha256("\0".join(argv).encode()).hexdigest()[:16]
-    path = root / RECORD_DIR / "runs" / stage / f"multirun-{key}.json"
     record = {"stage": stage, "multirun": True, "started": started, **provenance.run_facts(root),
               "wall_s": round(wall_s, 3), "argv": argv}
-    path.parent.mkdir(parents=True, exist_ok=True)
-    safe_write.write_text(path, json.dumps(record, indent=2) + "\n")
-    return path
+    return safe_write.write_text(run_record_path(stage, root).with_suffix("") / f"multirun-{key}.json",
+                                 json.dumps(record, indent=2) + "\n")

@@ -338,7 +338,7 @@ def model_cost(setting: Setting, step_cost: Mapping[str, float]) -> float:
     return float(step_cost[setting[0]]) / setting[1]
 
 
-def measured_step_cost(costs: Mapping[str, Mapping[str, float]], settings: list[Setting]) -> dict[str, float]:
+def measured_step_cost(costs: Mapping[str, Mapping[str, float]], settings: list[Setting]) -> dict[str, float | None]:
     """The CPU time of one step of each integrator relative to one Verlet step, from the measured
     ``costs`` (CPU s per simulated s of each setting): the median over the dts both were measured at
     of the ratio to Verlet's at the same dt (a step's cost grows with dt, as the neighbour list is
@@ -348,7 +348,7 @@ def measured_step_cost(costs: Mapping[str, Mapping[str, float]], settings: list[
     for integrator in sorted({s[0] for s in settings}):
         ratios = [c / cpu[("verlet", s[1])] for s, c in cpu.items() if s[0] == integrator and ("verlet", s[1]) in cpu]
         out[integrator] = float(np.median(ratios)) if ratios else None
-    return out  # type: ignore[return-value]
+    return out
 
 
 def ranks_alike(model: Mapping[str, float], measured: Mapping[str, float]) -> bool:
@@ -643,7 +643,7 @@ def study(scene: Scene, *, rho0: float, seed: int, integrator: str,
 
     measured_cost = interleaved_costs({key(s): timed(s) for s in [obs_ref] + settings}, conf["cost"]["repeats"])
     step_cost = {i: float(conf["cost"]["step_cost"][i]) for i in integrators}
-    cost = {k: model_cost(s, step_cost) for k, s in ((key(s), s) for s in [obs_ref] + settings)}
+    cost = {key(s): model_cost(s, step_cost) for s in [obs_ref] + settings}
     rows = [{"key": k, **r, "cost": cost[k]} for k, r in bias["settings"].items()]
     phases.mark("cost timing")
 
