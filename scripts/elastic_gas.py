@@ -25,10 +25,11 @@ from kinwave.md.engine import BlowUpError
 from kinwave.md.forces import elastic_energy, kinetic_energy
 
 
-def drift(times: np.ndarray, energy: np.ndarray) -> dict[str, float]:
-    """The relative energy change at the end, its largest deviation and its slope (per s)."""
+def drift(times: np.ndarray, energy: np.ndarray) -> dict[str, float | None]:
+    """The relative energy change at the end, its largest deviation and its slope (per s; None
+    from a single frame)."""
     rel = energy / energy[0] - 1.0
-    slope = float(np.polyfit(times, rel, 1)[0]) if len(times) > 1 else float("nan")
+    slope = float(np.polyfit(times, rel, 1)[0]) if len(times) > 1 else None
     return {"rel_change_end": float(rel[-1]), "max_abs_rel_dev": float(np.max(np.abs(rel))),
             "slope_per_s": slope}
 
