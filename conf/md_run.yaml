@@ -33,6 +33,12 @@ init:
   jitter: 0.2              # random moves of lattice sites up to 0.2 a per coordinate (no overlaps)
 
 engine:
+  backend: kinwave         # kinwave (this package's engine, one process) | lammps (one tube on
+                           # mpi_ranks MPI processes, kinwave.md.lammps_run; integrator verlet only;
+                           # the same trajectory, final state and catalogue entries; docs/lammps.md)
+  mpi_ranks: 1             # lammps: MPI ranks of the one run, >= 1 (1: lmp alone, no launcher)
+  mpi_launcher: mpirun     # lammps, mpi_ranks > 1: the command that starts the ranks (`-n ranks` is
+                           # appended); e.g. srun inside a Slurm allocation, "mpirun --oversubscribe"
   skin: 0.08               # cm, Verlet-list skin (0.8 a: rebuilt every ~40 steps in the paper scene)
   max_overlap: 0.9         # fraction of a: a larger overlap stops the run as a blow-up. This soft
                            # law overlaps deeply: 0.30 a / 0.38 a at 100 cm/s (disc-disc / disc-wall),

@@ -12,8 +12,10 @@ Leibig (1994), onto ``pair_style granular`` + ``fix wall/gran granular``:
 * ``fix nve`` (velocity Verlet) never rotates the discs, so the contact's tangential velocity is that
   of the centres, as in Eq. (1b).
 
-The run is single-process and single-threaded (``OMP_NUM_THREADS=1``, no accelerator suffix). LAMMPS
-is the Debian package ``lammps`` (GRANULAR included); :data:`INSTALL_HINT` says how to get it.
+A run is one process, or ``ranks`` MPI processes started by a launcher (``mpirun -n K``, ``srun -n K``:
+:func:`command`), each single-threaded (``OMP_NUM_THREADS=1``, no accelerator suffix); the deck cuts
+the tube along y into one slab per rank. LAMMPS is the Debian package ``lammps`` (GRANULAR included);
+:data:`INSTALL_HINT` says how to get it.
 """
 
 from __future__ import annotations
@@ -21,12 +23,15 @@ from __future__ import annotations
 import math
 import os
 import re
+import shlex
 import shutil
 import subprocess
 import tempfile
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import BinaryIO
 
 import numpy as np
 
@@ -50,6 +55,13 @@ _DUMP_COLUMNS = ("id", "x", "y", "vx", "vy", "fx", "fy")
 # LAMMPS rebuilds when a disc has moved skin/2 since the last build, the bulk flow included, so a
 # larger skin than our engine's pays off.
 DEFAULT_SKIN = 0.1
+# Open MPI refuses to start as root unless told it may (CI and containers run as root); other
+# launchers ignore these variables.
+_AS_ROOT = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1"}
+
+
+class LammpsError(RuntimeError):
+    """LAMMPS (or its MPI launcher) ended with an error; the message is LAMMPS's own."""
 
 
 @dataclass(frozen=True)
@@ -100,17 +112,29 @@ def deck_variables(
     skin: float = DEFAULT_SKIN,
     sort_every: int = 1000,
     sort_bin: float = 0.0,
+    start_step: int = 0,
+    frames_every: int = 0,
+    frames_file: Path | None = None,
+    end_file: Path | None = None,
 ) -> dict[str, str]:
-    """The ``-var`` values that turn the deck into the given tube run (every number it uses)."""
+    """The ``-var`` values that turn the deck into the given tube run (every number it uses).
+
+    The run starts at step ``start_step`` (the steps the dumps record); ``frames_every`` > 0 dumps
+    positions and velocities in LAMMPS's binary format (doubles) to ``frames_file`` every that many
+    steps, the start included when it is a multiple; ``end_file`` gets the end state in it."""
     validate(tube, grains)
     _check_positive(dt=dt, skin=skin)
     if grains.gamma_n == 0.0 and grains.gamma_s != 0.0:
         # LAMMPS's shear damping is x_gammat * (normal damping): it cannot be non-zero when gamma_n is 0.
         raise ValueError(f"gamma_s must be 0 when gamma_n is 0 in the LAMMPS mapping, got {grains.gamma_s}")
-    if n_steps < 0 or dump_every < 0 or sort_every < 0:
+    if min(n_steps, dump_every, sort_every, start_step, frames_every) < 0:
         raise ValueError(
-            f"n_steps, dump_every and sort_every must be >= 0, got {n_steps}, {dump_every}, {sort_every}"
+            f"n_steps, dump_every, sort_every, start_step and frames_every must be >= 0, got {n_steps}, "
+            f"{dump_every}, {sort_every}, {start_step}, {frames_every}"
         )
+    for name, path in (("frames_file", frames_file), ("end_file", end_file)):
+        if path is not None and Path(path).suffix != ".bin":
+            raise ValueError(f"{name} must end in .bin (LAMMPS writes binary dumps there), got {path}")
     k_pair, k_wall = hertz_stiffness(grains)
     values = {
         "data_file": str(data_file),
@@ -129,6 +153,11 @@ def deck_variables(
         "dump_every": int(dump_every),
         "dump_file": str(dump_file) if dump_file is not None else "none",
         "dump_format": dump_format,
+        "start_step": int(start_step),
+        "frames_every": int(frames_every),
+        "frames_file": str(frames_file) if frames_file is not None else "none",
+        "end_file": str(end_file) if end_file is not None else "none",
+        "write_end": int(end_file is not None),
     }
     # repr of a float is the shortest text that reads back to the same double
     return {k: v if isinstance(v, str) else repr(float(v)) if isinstance(v, float) else str(v)
@@ -155,8 +184,7 @@ def write_data_file(
             f"particle centres must lie between the walls, 0 <= x <= W = {tube.width}; "
             f"got x in [{x.min()}, {x.max()}]"
         )
-    y = np.mod(positions[:, 1], tube.length)
-    y[y >= tube.length] = 0.0  # mod can round up to L itself
+    y = wrapped(positions, tube.length)[:, 1]
     # repr of a Python float is the shortest string that reads back to the same double
     atoms = "\n".join(
         f"{i} 1 {2.0 * grains.radius!r} 1.0 {xi!r} {yi!r} 0.0"
@@ -171,6 +199,15 @@ def write_data_file(
         f"0.0 {tube.width!r} xlo xhi\n0.0 {tube.length!r} ylo yhi\n-0.5 0.5 zlo zhi\n\n"
         f"Atoms # sphere\n\n{atoms}\n\nVelocities\n\n{vels}\n"
     )
+
+
+def wrapped(positions: np.ndarray, length: float) -> np.ndarray:
+    """A copy of (N, 2) positions with y in [0, L) (LAMMPS moves discs back into its periodic box
+    only when it rebuilds its lists, so a dump holds y slightly outside it)."""
+    out = np.array(positions, dtype=np.float64)
+    out[:, 1] = np.mod(out[:, 1], length)
+    out[out[:, 1] >= length, 1] = 0.0  # mod can round up to L itself
+    return out
 
 
 def parse_dump(path: Path, n_atoms: int) -> tuple[np.ndarray, np.ndarray]:
@@ -197,6 +234,73 @@ def parse_loop_time(log: str) -> tuple[float, int]:
     return float(seconds), int(steps)
 
 
+def read_binary_dump(path: Path) -> Iterator[tuple[int, np.ndarray]]:
+    """The frames of a binary ``dump custom`` (LAMMPS's format, revisions 1-2): (step, (N, columns)
+    array of doubles), the rows in the order of column 0 (the atom id), one frame in memory at a time."""
+    with open(path, "rb") as fh:
+        while head := fh.read(8):
+            step = int(np.frombuffer(head, "<i8")[0])
+            revision = 1
+            if step < 0:  # newer format: -len(magic), magic, endian flag, revision, then the step
+                fh.read(-step)
+                _endian, revision = (int(v) for v in _read(fh, "<i4", 2))
+                step = int(_read(fh, "<i8", 1)[0])
+            n_atoms = int(_read(fh, "<i8", 1)[0])
+            triclinic = int(_read(fh, "<i4", 1)[0])
+            fh.read(6 * 4 + 6 * 8 + (3 * 8 if triclinic else 0))  # boundary flags, box (and tilt)
+            size_one = int(_read(fh, "<i4", 1)[0])
+            if revision > 1:  # units text, an optional time, the columns' names
+                fh.read(int(_read(fh, "<i4", 1)[0]))
+                if fh.read(1) != b"\0":
+                    fh.read(8)
+                fh.read(int(_read(fh, "<i4", 1)[0]))
+            chunks = [_read(fh, "<f8", int(_read(fh, "<i4", 1)[0])) for _ in range(int(_read(fh, "<i4", 1)[0]))]
+            data = np.concatenate(chunks).reshape(n_atoms, size_one)
+            yield step, data[np.argsort(data[:, 0], kind="stable")]
+
+
+def _read(fh: BinaryIO, dtype: str, count: int) -> np.ndarray:
+    raw = fh.read(np.dtype(dtype).itemsize * count)
+    if len(raw) != np.dtype(dtype).itemsize * count:
+        raise ValueError(f"{fh.name}: binary dump cut short")
+    return np.frombuffer(raw, dtype)
+
+
+def command(executable: str, variables: dict[str, str], work: Path, *, ranks: int = 1,
+            launcher: str = "mpirun") -> list[str]:
+    """The command line of one run of the deck: ``lmp`` alone on one rank, else ``launcher -n ranks
+    lmp`` (``launcher`` split as a shell would: e.g. ``mpirun --oversubscribe``, ``srun``)."""
+    if not (isinstance(ranks, int) and ranks >= 1):
+        raise ValueError(f"ranks must be an integer >= 1, got {ranks!r}")
+    cmd = [executable, "-in", str(DECK), "-log", str(work / "log.lammps"), "-screen", "none", "-nocite"]
+    for name, value in variables.items():
+        cmd += ["-var", name, value]
+    return cmd if ranks == 1 else [*shlex.split(launcher), "-n", str(ranks), *cmd]
+
+
+def execute(variables: dict[str, str], work: Path, *, executable: str | None = None, ranks: int = 1,
+            launcher: str = "mpirun") -> tuple[str, float]:
+    """Run the deck with ``variables`` in the folder ``work`` on ``ranks`` MPI ranks: (its log, the
+    wall time of the whole command). FileNotFoundError (:data:`INSTALL_HINT`) without LAMMPS,
+    :class:`LammpsError` with LAMMPS's message when the run fails."""
+    exe = executable or find_lammps()
+    if exe is None:
+        raise FileNotFoundError(INSTALL_HINT)
+    env = dict(os.environ, OMP_NUM_THREADS="1", **(_AS_ROOT if ranks > 1 else {}))
+    start = time.perf_counter()
+    proc = subprocess.run(command(exe, variables, work, ranks=ranks, launcher=launcher), cwd=work, env=env,
+                          capture_output=True, text=True, check=False)
+    wall = time.perf_counter() - start
+    log_path = work / "log.lammps"
+    log = log_path.read_text() if log_path.exists() else ""
+    if proc.returncode != 0:
+        errors = list(dict.fromkeys(ln.strip() for ln in (log + proc.stdout + proc.stderr).splitlines()
+                                    if "ERROR" in ln))
+        raise LammpsError(f"LAMMPS failed (exit {proc.returncode}): "
+                          + ("; ".join(errors) or (proc.stderr or proc.stdout)[-2000:].strip()))
+    return log, wall
+
+
 def run_lammps(
     positions: np.ndarray,
     velocities: np.ndarray,
@@ -211,13 +315,15 @@ def run_lammps(
     sort_every: int = 1000,
     sort_bin: float = 0.0,
     executable: str | None = None,
+    ranks: int = 1,
+    launcher: str = "mpirun",
 ) -> LammpsRun:
-    """Run the tube deck from the given state for ``n_steps`` of ``dt`` on one core and read it back.
+    """Run the tube deck from the given state for ``n_steps`` of ``dt`` and read it back.
 
     ``dump_every`` > 0 dumps positions, velocities and forces every that many steps (step 0 included);
-    frames come back sorted by particle, in the order of ``positions``. Raises FileNotFoundError
-    (with :data:`INSTALL_HINT`) when LAMMPS is absent and RuntimeError with LAMMPS's message when the
-    run fails.
+    frames come back sorted by particle, in the order of ``positions``. One core unless ``ranks`` > 1
+    (:func:`command`). Raises FileNotFoundError (with :data:`INSTALL_HINT`) when LAMMPS is absent and
+    :class:`LammpsError` with LAMMPS's message when the run fails.
     """
     exe = executable or find_lammps()
     if exe is None:
@@ -231,21 +337,7 @@ def run_lammps(
             dump_every=dump_every, dump_file=work / "tube.dump", dump_format=dump_format,
             skin=skin, sort_every=sort_every, sort_bin=sort_bin,
         )  # fmt: skip
-        cmd = [exe, "-in", str(DECK), "-log", str(work / "log.lammps"), "-screen", "none", "-nocite"]
-        for name, value in variables.items():
-            cmd += ["-var", name, value]
-        env = dict(os.environ, OMP_NUM_THREADS="1")
-        start = time.perf_counter()
-        proc = subprocess.run(cmd, cwd=work, env=env, capture_output=True, text=True, check=False)
-        wall = time.perf_counter() - start
-        log_path = work / "log.lammps"
-        log = log_path.read_text() if log_path.exists() else ""
-        if proc.returncode != 0:
-            errors = [ln for ln in (log + proc.stdout + proc.stderr).splitlines() if "ERROR" in ln]
-            raise RuntimeError(
-                f"LAMMPS failed (exit {proc.returncode}): "
-                + ("; ".join(errors) or (proc.stderr or proc.stdout)[-2000:])
-            )
+        log, wall = execute(variables, work, executable=exe, ranks=ranks, launcher=launcher)
         loop_seconds, steps_done = parse_loop_time(log)
         dangerous = _DANGEROUS.findall(log)
         cpu_use = _CPU_USE.findall(log)

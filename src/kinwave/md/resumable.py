@@ -91,6 +91,12 @@ def _save(path: Path, state: State, meta: dict[str, Any], frames: dict[str, np.n
         raise
 
 
+def save_segment(folder: Path, index: int, state: State, fp: str, frames: dict[str, np.ndarray]) -> None:
+    """Write segment ``index`` of the run of fingerprint ``fp``: its ``frames`` (keys
+    kinwave.md.checkpoint.FRAME_KEYS, as the trajectory stores them) and ``state`` at its end."""
+    _save(folder / _SEGMENT.format(index), state, {"fingerprint": fp, "index": index}, frames)
+
+
 def segments(folder: Path) -> list[Path]:
     """The segment files of a run, in order."""
     return sorted(folder.glob("segment-*.npz"))
@@ -141,7 +147,7 @@ def run(scene: Scene, rho0: float, seed: int, *, integrator: str, folder: Path, 
 
     def on_checkpoint(full: State) -> None:  # after the frame of the same step is taken
         nonlocal count
-        _save(folder / _SEGMENT.format(count), full, {"fingerprint": fp, "index": count}, frames.arrays())
+        save_segment(folder, count, full, fp, frames.arrays())
         count += 1
         frames.held = 0
 

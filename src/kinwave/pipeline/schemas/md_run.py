@@ -40,8 +40,11 @@ class Init:
 
 @dataclass(frozen=True)
 class Engine:
-    """md_run.engine: neighbour list and blow-up guards."""
+    """md_run.engine: the engine, its neighbour list and blow-up guards."""
 
+    backend: str         # kinwave | lammps (kinwave.md.backend.BACKENDS)
+    mpi_ranks: int       # lammps: MPI ranks
+    mpi_launcher: str    # lammps: the command starting the ranks
     skin: float          # cm, Verlet-list skin
     max_overlap: float   # fraction of a
     max_step: float      # radii per step
