@@ -76,16 +76,24 @@ def _stretch(scene: Scene, state: State, stop: int, sample_every: int, work: Pat
         skin=lammps.DEFAULT_SKIN, start_step=state.step, frames_every=sample_every,
         frames_file=work / "frames.bin", end_file=work / "end.bin")
     lammps.execute(variables, work, ranks=ranks, launcher=launcher)
-    kept = [(step, data) for step, data in lammps.read_binary_dump(work / "frames.bin")
-            if step > state.step or (include_start and step == state.step)]
     n = state.n_particles
-    frames = {"frame_steps": np.array([s for s, _ in kept], dtype=np.int64),
-              "frame_positions": np.empty((len(kept), n, 2), dtype=np.float32),
-              "frame_velocities": np.empty((len(kept), n, 2), dtype=np.float32)}
-    frames["frame_times"] = frames["frame_steps"] * dt
-    for k, (_, data) in enumerate(kept):
+    first = state.step if include_start and state.step % sample_every == 0 else (state.step // sample_every + 1) * sample_every
+    steps = np.arange(first, stop + 1, sample_every, dtype=np.int64)
+    frames = {"frame_steps": steps, "frame_times": steps * dt,
+              "frame_positions": np.empty((len(steps), n, 2), dtype=np.float32),
+              "frame_velocities": np.empty((len(steps), n, 2), dtype=np.float32)}
+    k = 0
+    for step, data in lammps.read_binary_dump(work / "frames.bin"):  # one frame in memory at a time
+        if step < first:
+            continue
+        if k == len(steps) or step != steps[k] or len(data) != n:
+            raise lammps.LammpsError(f"LAMMPS dumped step {step} with {len(data)} discs, expected step "
+                                     f"{steps[k] if k < len(steps) else None} with {n}")
         frames["frame_positions"][k] = lammps.wrapped(data[:, 1:3], tube.length)
         frames["frame_velocities"][k] = data[:, 3:5]
+        k += 1
+    if k != len(steps):
+        raise lammps.LammpsError(f"LAMMPS dumped {k} of the {len(steps)} frames from step {first} to {stop}")
     (end_step, end), = lammps.read_binary_dump(work / "end.bin")
     if end_step != stop or len(end) != n:
         raise lammps.LammpsError(f"LAMMPS ended at step {end_step} with {len(end)} discs, expected step {stop} "
