@@ -29,6 +29,7 @@ MISSING = [what for what, found in (("LAMMPS (lmp)", lammps.find_lammps()), ("mp
            if found is None]
 needs_mpi = pytest.mark.skipif(bool(MISSING), reason=f"{' and '.join(MISSING)} not found: {lammps.INSTALL_HINT}")
 
+
 # The reduced scene of the analysis reference tests (tests/analysis_reduced.py): N = 135 discs, the
 # paper's grains and dt; 1.5 s = 30,000 steps, cut at 0.75 s into two LAMMPS runs (a continuation
 # is exercised). In this scene the centre-of-mass velocity settles by ~0.4 s (its overshoot at
@@ -96,6 +97,8 @@ def test_the_stage_stops_with_one_line_and_writes_nothing(tmp_path: Path, bad: l
     assert not (tmp_path / "out").exists() and not (tmp_path / ".kinwave" / "checkpoints").exists()
 
 
+# Slow: the fixture's four stage runs (two of them MPI) took most of this file's 4.9 min at load 17
+# on 2 cores.
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     """The reduced scene run by kinwave and by LAMMPS on 2 ranks, each binned by bin_fields."""
@@ -122,6 +125,7 @@ def _datasets(path: Path) -> dict[str, tuple]:
 
 
 @needs_mpi
+@pytest.mark.slow
 def test_the_lammps_run_writes_what_kinwave_writes(runs: dict[str, Path]) -> None:
     k, m = (runs[n] / "trajectory.h5" for n in ("kinwave", "lammps"))
     assert _datasets(k) == _datasets(m)
@@ -147,6 +151,7 @@ def test_the_lammps_run_writes_what_kinwave_writes(runs: dict[str, Path]) -> Non
 
 
 @needs_mpi
+@pytest.mark.slow
 def test_the_first_frame_after_the_start_is_the_same_motion(runs: dict[str, Path]) -> None:
     """Frame 0 is the same seeded start, to the bit. 5 ms (100 steps) in, the same discs in the same
     order have made the same moves: the engines differ by O(dt) in the damping velocity of their
@@ -162,6 +167,7 @@ def test_the_first_frame_after_the_start_is_the_same_motion(runs: dict[str, Path
 
 
 @needs_mpi
+@pytest.mark.slow
 def test_steady_mean_velocity_agrees_with_kinwave(runs: dict[str, Path]) -> None:
     """As scripts/compare_lammps.py, on one seed of the reduced scene: the mean v_y of all discs over
     the steady part (from 0.5 s; this scene falls at ~-60 cm/s, steady from ~0.1 s), batch-means
@@ -179,6 +185,7 @@ def test_steady_mean_velocity_agrees_with_kinwave(runs: dict[str, Path]) -> None
 
 
 @needs_mpi
+@pytest.mark.slow
 def test_bin_fields_reads_the_lammps_trajectory(runs: dict[str, Path]) -> None:
     f = fields.load(runs["lammps"] / "bf" / "fields.h5")
     assert f.counts.shape == (301, 5) and (f.counts.sum(axis=1) == N_DISCS).all()
