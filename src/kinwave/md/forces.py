@@ -42,12 +42,14 @@ def force_params(width: float, length: float, gravity: float, radius: float, mas
     return np.array([width, length, gravity, radius, mass, k_n, gamma_n, gamma_s], dtype=np.float64)
 
 
-# Floating-point licences for the force kernels: fused multiply-add, reciprocal instead of
-# division, no signed zeros. No reassociation (it could reorder a disc's sum over its neighbours,
-# and the sum must not depend on which non-contacts the list holds) and no "no NaN / no inf"
-# (the blow-up guard tests for them). The compiled code is deterministic: a resumed run repeats an
-# uninterrupted one bit for bit.
-FASTMATH = {"contract", "arcp", "nsz"}
+# Floating-point licences for the force kernels: reciprocal instead of division, no signed zeros.
+# No fused multiply-add ("contract"): LLVM fuses only where the CPU has FMA, so the same source
+# would give other bits on an x86-64-v2 CPU than on one with FMA (docs/reproducibility.md). No
+# reassociation (it could reorder a disc's sum over its neighbours, and the sum must not depend on
+# which non-contacts the list holds) and no "no NaN / no inf" (the blow-up guard tests for them).
+# The compiled code is deterministic: a resumed run repeats an uninterrupted one bit for bit, and
+# every x86-64 CPU gives the same bits.
+FASTMATH = {"arcp", "nsz"}
 
 # Below this many discs the serial kernel tests each listed pair with a branch instead of
 # compacting the contacts first (kinwave.md.forces.accelerations_half_csr; the same bits either way).
