@@ -9,6 +9,8 @@ import os
 import subprocess
 import sys
 
+from test_same_bytes_cpus import PINNING
+
 import kinwave
 
 # A script that reports what its process was started with and what numpy and OpenBLAS run.
@@ -27,9 +29,7 @@ print(json.dumps({"tunables": start.get("GLIBC_TUNABLES"), "marker": start.get("
 def _probe(tmp_path, **env: str) -> dict:
     script = tmp_path / "probe.py"
     script.write_text(PROBE)
-    clean = {k: v for k, v in os.environ.items()
-             if k not in ("GLIBC_TUNABLES", "NPY_DISABLE_CPU_FEATURES", "OPENBLAS_CORETYPE",
-                          "OPENBLAS_NUM_THREADS", "_KINWAVE_NUMERICS_RESTARTED", "KINWAVE_NUMERICS")}
+    clean = {k: v for k, v in os.environ.items() if k not in PINNING}
     out = subprocess.run([sys.executable, str(script), "a=1", "b c"], env={**clean, **env, "ARGS_KEPT": "yes"},
                          capture_output=True, text=True, timeout=120, check=True).stdout
     return json.loads(out)
