@@ -1,6 +1,6 @@
 # Every number of the paper the pipeline uses, once: J. Lee & M. Leibig, "Density waves in granular
 # flow: a kinetic wave approach", J. Phys. I France 4, 507 (1994)
-# (/work/shared/paper/lee-leibig-1994-density-waves.tex). Each entry: value (CGS, as the paper:
+# (its TeX: ../shared/paper/lee-leibig-1994-density-waves.tex beside the checkout). Each entry: value (CGS, as the paper:
 # "throughout this paper, numerical values are given in CGS unit"), the paper's words (its TeX
 # written as plain text), and where they stand. Stage configs compose this file as the node `paper` (defaults: `- paper@paper`) and
 # read a value by reference, e.g. `dt: ref:paper.md.dt.value` (kinwave.pipeline.config_refs); nothing else types these numbers.

@@ -168,3 +168,53 @@ def order_problems(stages: dict[str, dict[str, Any]]) -> list[str]:
                 if inside and producer != name and position[producer] > position[name]:
                     problems.append(f"{name} reads {dep}, written by the later stage {producer}")
     return problems
+
+
+def _strings(node: Any) -> list[str]:
+    if isinstance(node, dict):
+        return [s for v in node.values() for s in _strings(v)]
+    if isinstance(node, list):
+        return [s for v in node for s in _strings(v)]
+    return [node] if isinstance(node, str) else []
+
+
+def _within(path: str, other: str) -> bool:
+    """``path`` is ``other``, lies inside it, or holds it (a folder or a glob's stem)."""
+    a, b = path.rstrip("/"), other.rstrip("/")
+    return a == b or a.startswith(b + "/") or b.startswith(a + "/")
+
+
+def data_inputs(stage: dict[str, Any], root: Path = ROOT) -> set[str]:
+    """Paths the stage is told to read: every ``key=value`` of its command and every string of the
+    config files it composes, cut before a ``${`` or a glob (``data/md/sweep/rho0=${rho0}/...``
+    -> ``data/md/sweep/rho0=``, trimmed to its folder)."""
+    script = stage_script(stage, root)
+    values = [a.split("=", 1)[1] for a in _command(stage)[2:] if "=" in a]
+    name = config_name(stage, script)
+    for file in config_files(name, root / "conf") if name else ():
+        values += _strings(yaml.safe_load(file.read_text()) or {})
+    out = set()
+    for v in values:
+        cut = re.split(r"\$\{|\*", v)[0]
+        cut = cut if cut == v else cut.rsplit("/", 1)[0]
+        if "/" in cut and not cut.startswith(("/", ".")) and not any(ch.isspace() for ch in cut):
+            out.add(cut)
+    return out
+
+
+def unread_data(name: str, stages: dict[str, dict[str, Any]], root: Path = ROOT) -> list[str]:
+    """Data a stage reads that another stage writes, but that none of its deps covers: DVC would
+    not rerun it when that data changes."""
+    stage = stages[name]
+    own = [_matrix_free(p) for p, n in produced_by(stages).items() if n == name]
+    others = [_matrix_free(p) for p, n in produced_by(stages).items() if n != name]
+    deps = [_matrix_free(d) for d in _paths(stage.get("deps", []))]
+    missing = []
+    for path in sorted(data_inputs(stage, root)):
+        if any(_within(path, o) for o in own) and not any(_within(path, o) for o in others):
+            continue  # its own output folder
+        if any(_within(path, o) for o in others) and not any(
+                path == d or path.startswith(d.rstrip("/") + "/") or d.startswith(path.rstrip("/") + "/")
+                for d in deps):
+            missing.append(path)
+    return missing

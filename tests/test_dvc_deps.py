@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 import yaml
 from omegaconf import OmegaConf
-from dvc_pipeline import ROOT, load_stages, missing_params, order_problems, runs, uncovered
+from dvc_pipeline import ROOT, load_stages, missing_params, order_problems, runs, uncovered, unread_data
 
 STAGES = load_stages()
 
@@ -23,6 +23,13 @@ STAGES = load_stages()
 @pytest.mark.parametrize("name", list(STAGES))
 def test_deps_cover_every_module_and_config_the_stage_runs(name):
     assert uncovered(STAGES[name]) == [], f"stage {name}: add these (or their folder) to its deps"
+
+
+@pytest.mark.parametrize("name", list(STAGES))
+def test_deps_cover_the_data_each_stage_reads(name):
+    """Every output of another stage that a stage is told to read (its command's key=value, its
+    configs' paths) is among its deps: otherwise DVC serves it stale when that data changes."""
+    assert unread_data(name, STAGES) == [], f"stage {name}: add these to its deps"
 
 
 @pytest.mark.parametrize("name", list(STAGES))
@@ -99,6 +106,13 @@ def test_a_stage_missing_a_composed_config_is_caught():
     broken = copy.deepcopy(STAGES["wave_velocity"])
     broken["deps"] = [d for d in broken["deps"] if d != "conf/md_run.yaml"]
     assert uncovered(broken) == ["conf/md_run.yaml"]
+
+
+def test_a_stage_missing_a_data_input_is_caught():
+    # flux_density reads the binned fields of stage bin_fields (fields_file=... in its command)
+    broken = copy.deepcopy(STAGES)
+    broken["flux_density"]["deps"] = [d for d in broken["flux_density"]["deps"] if d != "data/bin_fields/fields.h5"]
+    assert unread_data("flux_density", broken) == ["data/bin_fields/fields.h5"]
 
 
 def test_a_transitive_import_is_followed(tmp_path):

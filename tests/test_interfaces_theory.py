@@ -20,7 +20,31 @@ def test_slope_constant_k_by_direct_quadrature():
     a, b, c = np.meshgrid(g, g, g, indexing="ij", sparse=True)
     integrand = np.maximum(c - a, 0.0) * (np.abs(a - c) - np.abs(a - b) - np.abs(b - c) + 2.0 / 3.0)
     assert float(integrand.mean()) == pytest.approx(th.SLOPE_K, abs=5e-5)
-    assert th.SLOPE_K == pytest.approx(4.0 / 45.0)
+
+
+@pytest.mark.parametrize("n0", [4, 5])
+def test_exact_slope_at_small_n0_by_direct_quadrature(n0):
+    """Guards the finite-N0 term of the slope, (4 N0 + 2)/45: at N0 = 4 it is 18/45 against 17/45
+    for (4 N0 + 1), a 6 % difference that N0 = 2000 cannot show.
+
+    Derivation, independent of the module: region b between a (left) and c (right) shrinks at
+    (J0/R^2)(c - a) when c > a; its length has density (N0 - 1)/L at 0, so N0 regions collapse at
+    t = 0 at the total rate (N0 (N0 - 1)/L)(J0/R^2) E[(c - a)^+ ...], and a collapse changes the
+    mean jump M = S/N0 (S the sum of the N0 jumps of the ring) to (S + g)/(N0 - 1). Hence
+    dE[M]/dt = (J0/(R^2 L)) E[(c - a)^+ (N0 g + S)], g = |a - c| - |a - b| - |b - c|, densities iid
+    uniform (W^2 in units of W = 1). S of the ring d-a-b-c-(e-)d: N0 = 4 has one more disc d, N0 = 5 two.
+    Midpoint rule on a 24^n0 grid of [-1, 1]^n0; the integrand has kinks, error O(h^2): the 20^n0
+    and 24^n0 grids differ by < 0.1 %, so 1 % tolerance (the two formulas differ by 6 % and 4.5 %).
+    """
+    n = 24
+    g1 = (np.arange(n) + 0.5) * (2.0 / n) - 1.0
+    axes = np.meshgrid(*([g1] * n0), indexing="ij", sparse=True)
+    a, b, c, rest = axes[0], axes[1], axes[2], axes[3:]
+    ring = [a, b, c, *rest]
+    s = sum(np.abs(ring[k] - ring[(k + 1) % n0]) for k in range(n0))
+    gain = np.abs(a - c) - np.abs(a - b) - np.abs(b - c)
+    slope = float((np.maximum(c - a, 0.0) * (n0 * gain + s)).mean())
+    assert slope == pytest.approx(th.contrast_slope(n0, 1.0), rel=0.01)
 
 
 def test_first_generation_curve_starts_with_the_large_n0_slope():

@@ -4,6 +4,8 @@ read the numbers from it rather than typing them, and conf/sweep.yaml is the pap
 from __future__ import annotations
 
 import math
+import os
+import re
 from pathlib import Path
 
 import pytest
@@ -11,7 +13,8 @@ from omegaconf import OmegaConf
 from stage_config import stage_config
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
-PAPER_TEX = Path("/work/shared/paper/lee-leibig-1994-density-waves.tex")
+# the paper's TeX, beside the checkout (the repository names no path of one machine)
+PAPER_TEX = CONF.parents[1] / "shared" / "paper" / "lee-leibig-1994-density-waves.tex"
 PAPER = OmegaConf.to_container(OmegaConf.load(CONF / "paper.yaml"))
 # numbers only the paper would give: its U(rho0) values and errors, rho0 = 18.7 / 22.5, t = .486,
 # the 33 interfaces, k_n
@@ -45,22 +48,85 @@ def test_every_paper_entry_says_what_the_paper_says_and_where():
     assert len(found) >= 25
     for name, e in found:
         assert e["quote"] and e["where"], name
-    if PAPER_TEX.is_file():  # the quotes are the paper's words: those without symbols, verbatim
-        tex = plain(PAPER_TEX.read_text())
-        verbatim = [e["quote"] for _, e in found if e["quote"].isascii()]
-        assert len(verbatim) >= 15
-        for quote in verbatim:
-            for part in quote.split(" ... "):
-                assert plain(part) in tex, quote
 
 
-def plain(text: str) -> str:
-    """Text with the paper's macros expanded, without TeX markup ($ { } \\ i.e.\\), single spaces."""
-    for macro, meaning in (("\\Mz", "M(0)"), ("\\Mt", "M(t)"), ("\\nz", "N_0"), ("\\nt", "N(t)")):
-        text = text.replace(macro, meaning)
-    for mark in ("$", "{", "}", "\\", "i.e. "):
+def paper_tex() -> str:
+    """The paper's TeX, found beside the checkout (../shared/paper); missing: a skip on a developer's
+    machine, a failure in CI (CI=true), where a copy of shared/ sits beside the clone."""
+    if not PAPER_TEX.is_file():
+        if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
+            pytest.fail(f"the paper's TeX is missing: {PAPER_TEX} (CI must provide shared/ beside the clone)")
+        pytest.skip(f"the paper's TeX is not beside this checkout: {PAPER_TEX}")
+    return PAPER_TEX.read_text(encoding="utf-8")
+
+
+@pytest.fixture(scope="module")
+def tex() -> str:
+    return canonical(tex_to_text(paper_tex()))
+
+
+@pytest.mark.parametrize("name", [n for n, _ in entries(PAPER)])
+def test_each_quote_is_the_papers_words(tex, name):
+    """Every quote, symbols and non-ASCII ones included, is in the TeX (both written canonically)."""
+    quote = dict(entries(PAPER))[name]["quote"]
+    for part in quote.split(" ... "):
+        assert canonical(part) in tex, (name, part)
+
+
+@pytest.mark.parametrize("name", [n for n, _ in entries(PAPER)])
+def test_each_value_is_in_its_own_quote(name):
+    """The number an entry gives is the number its quote states (a retyped value that no longer
+    matches the paper's words fails here, whatever else reads it)."""
+    e = dict(entries(PAPER))[name]
+    if name in NOT_IN_QUOTE:
+        assert e["value"] == NOT_IN_QUOTE[name][0], name
+        return
+    stated = quoted_numbers(e["quote"])
+    for x in numbers(e["value"]):
+        assert any(math.isclose(x, q, rel_tol=1e-9) for q in stated), (name, x, sorted(stated))
+
+
+# Entries whose value the quote does not write as a number: (value, why)
+NOT_IN_QUOTE = {
+    "md.g": (981.0, "the paper names gravity but prints no value: standard g"),
+    "md.integrator": ("gear5", "the paper says 'fifth order predictor-corrector'"),
+    "continuum.shear_layer_in_diameters": (1.0, "'of order of D': one diameter"),
+    "interfaces.linear_rise": (None, "a shape, no number"),
+}
+
+# TeX to plain text: the paper's own macros, the symbols its quotes use
+_MACROS = (("\\Mz", "M(0)"), ("\\Mt", "M(t)"), ("\\nz", "N_0"), ("\\nt", "N(t)"), ("\\rzero", "\\rho_o"),
+           ("\\flxdens", "j(\\rho)"))
+_SYMBOLS = (("\\rho", "ρ"), ("\\gamma", "γ"), ("\\times", "×"), ("\\pm", "±"), ("\\approx", "≈"),
+            ("\\cdot", "·"))
+
+
+def tex_to_text(text: str) -> str:
+    """The TeX with its macros expanded and its symbols written as the quotes write them."""
+    for macro, meaning in _MACROS + _SYMBOLS:
+        text = re.sub(re.escape(macro) + r"(?![A-Za-z])", lambda _m, s=meaning: s, text)
+    return text
+
+
+def canonical(text: str) -> str:
+    """Text without TeX markup ($ { } \\ ~), with ASCII minus signs, and without any white space
+    (TeX spaces around _ ^ and line breaks are not the paper's words)."""
+    text = text.replace("\u2212", "-").replace("i.e.", "ie")
+    for mark in ("$", "{", "}", "\\", "~"):
         text = text.replace(mark, "")
-    return " ".join(text.split())
+    return "".join(text.split())
+
+
+def quoted_numbers(quote: str) -> set[float]:
+    """The numbers a quote states: 5.0 × 10^-5, 10,000, .486, 2W/3 (a fraction of W), 5 ms (in s)
+    and plain ones."""
+    q = quote.replace("\u2212", "-")
+    found = {float(m.replace(",", "")) * 10.0 ** int(e)
+             for m, e in re.findall(r"(\d[\d.]*)\s*×\s*10\^\{?(-?\d+)", q)}
+    found |= {float(m) * 1e-3 for m in re.findall(r"(\d+\.?\d*)\s*ms\b", q)}
+    found |= {float(a) / float(b) for a, b in re.findall(r"(\d+)\s*[A-Za-z]?\s*/\s*(\d+)", q)}
+    found |= {float(m.replace(",", "")) for m in re.findall(r"-?(?:\d{1,3}(?:,\d{3})+|\d+\.?\d*|\.\d+)", q)}
+    return found
 
 
 @pytest.mark.parametrize("path", STAGE_CONFIGS, ids=lambda p: p.name)
