@@ -157,17 +157,24 @@ def scratch_copy(dest: Path) -> None:
 
 
 def run_tests(copy: Path, tests: tuple[str, ...], timeout: float) -> tuple[int | None, float, str]:
-    env = dict(os.environ, PYTHONPATH=str(copy / "src"), MPLBACKEND="Agg", PYTHONHASHSEED="0",
-               PATH=f"{ROOT / '.venv' / 'bin'}:{os.environ.get('PATH', '')}")
-    env.pop("NUMBA_CACHE_DIR", None)
+    env = _env(copy)
     start = time.perf_counter()
     try:
         proc = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests],
                               cwd=copy, env=env, capture_output=True, text=True, timeout=timeout)
     except subprocess.TimeoutExpired:
         return None, time.perf_counter() - start, "time-out"
-    tail = [ln for ln in proc.stdout.splitlines() if ln.startswith(("FAILED", "ERROR"))][:1]
-    return proc.returncode, time.perf_counter() - start, (tail[0] if tail else proc.stdout.strip().splitlines()[-1:] or [""])[0]
+    lines = proc.stdout.strip().splitlines()
+    failed = [ln for ln in lines if ln.startswith(("FAILED", "ERROR"))]
+    return proc.returncode, time.perf_counter() - start, (failed or lines[-1:] or [""])[0]
+
+
+def _env(copy: Path) -> dict[str, str]:
+    """The checkout's venv, importing kinwave from the scratch copy (before the editable install)."""
+    env = dict(os.environ, PYTHONPATH=str(copy / "src"), MPLBACKEND="Agg", PYTHONHASHSEED="0",
+               PATH=f"{ROOT / '.venv' / 'bin'}:{os.environ.get('PATH', '')}")
+    env.pop("NUMBA_CACHE_DIR", None)
+    return env
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -182,6 +189,11 @@ def main(argv: list[str] | None = None) -> int:
         copy = Path(tmp) / "checkout"
         copy.mkdir()
         scratch_copy(copy)
+        where = subprocess.run([sys.executable, "-c", "import kinwave; print(kinwave.__file__)"], cwd=copy,
+                               env=_env(copy), capture_output=True, text=True, check=True).stdout.strip()
+        if not Path(where).resolve().is_relative_to(copy.resolve()):
+            print(f"kinwave imports from {where}, not from the scratch copy", file=sys.stderr)
+            return 2
         baseline = sorted({t for m in chosen for t in m.tests})
         rc, secs, msg = run_tests(copy, tuple(baseline), args.timeout * 2)
         print(f"baseline ({len(baseline)} test selections): rc={rc} in {secs:.0f} s {msg}", flush=True)

@@ -9,8 +9,8 @@ The reference solves the same four equations with scipy's DOP853 at rtol 1e-13 (
 2 pi / sqrt(4 kappa / m), the ring's fastest mode, with the linearised stiffness kappa = (3/2) k_n delta0^{1/2}.
 
 Guards the order and the error constant of each integrator: Gear-5 with a corrector coefficient
-off by 2 % (c2 or c3 x 1.02) loses about two orders and its error at dt = T/400 grows by more
-than ten; a Verlet with a wrong half-step falls to first order.
+off by 2 % (c2 or c3 x 1.02) loses its order and its error at dt = T/400 grows many times
+(scripts/mutation_check.py); a Verlet with a wrong half-step falls to first order.
 """
 
 from __future__ import annotations
@@ -82,10 +82,11 @@ def test_the_scene_keeps_every_contact_closed(reference) -> None:
 
 
 @pytest.mark.parametrize("integrator, order, error_t400", [
-    # measured: Verlet order 2.00 and 2.00, error 4.4e-8 cm at T/400; Gear-5 order 6.0 and 5.8,
-    # error 1.4e-13 cm at T/400 (DOP853 itself: < 1e-16 cm)
-    ("verlet", 2.0, 4.4e-8),
-    ("gear5", 6.0, 1.4e-13),
+    # measured: Verlet orders 2.04 and 2.02, error 9.1e-9 cm at T/400; Gear-5 orders 5.10 and
+    # 5.03 (the damping force depends on the velocity: fifth order), error 3.0e-14 cm at T/400
+    # (DOP853 at rtol 1e-13 and 1e-14 differ by 5e-16 cm)
+    ("verlet", 2.0, 9.1e-9),
+    ("gear5", 5.0, 3.0e-14),
 ])
 def test_order_and_error_against_the_reference(reference, integrator: str, order: float,
                                                error_t400: float) -> None:
