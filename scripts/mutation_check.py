@@ -44,6 +44,9 @@ class Mutation:
 
 
 M = Mutation
+# the static dvc.yaml checks (the scratch copy is no git repository, which `dvc check-ignore` needs)
+DVC_DATA = ("tests/test_dvc_deps.py::test_deps_cover_the_data_each_stage_reads",
+            "tests/test_dvc_deps.py::test_a_stage_missing_a_data_input_is_caught")
 MUTATIONS = [
     # --- the neighbour list ---
     M("skin-rebuild-0.75", "src/kinwave/md/engine.py", "half_skin=0.5 * skin", "half_skin=0.75 * skin",
@@ -97,10 +100,10 @@ MUTATIONS = [
       'tmp = final_p.with_name(f".{final_p.name}.tmp-{os.getpid()}{final_p.suffix}")', "tmp = final_p",
       ("tests/test_stage_wrapper_contract.py",), "a stage writing straight to its final path"),
     M("dvc-data-dep-lost", "dvc.yaml", "      - data/bin_fields/fields.h5\n", "",
-      ("tests/test_dvc_deps.py",), "flux_density no longer depends on the fields it reads"),
+      DVC_DATA, "flux_density no longer depends on the fields it reads"),
     M("dvc-check-ignores-cmd", "tests/dvc_pipeline.py",
       'values = [a.split("=", 1)[1] for a in _command(stage)[2:] if "=" in a]', "values = []",
-      ("tests/test_dvc_deps.py",), "the data-deps check blind to the stage command"),
+      DVC_DATA, "the data-deps check blind to the stage command"),
     # --- single points of failure of the measurement path ---
     M("com-velocity-unweighted", "src/kinwave/analysis/fields.py",
       "total = np.where(self.counts > 0, self.velocity * self.counts, 0.0).sum(axis=1)",

@@ -47,12 +47,13 @@ def test_ratio_estimator_with_missing_samples():
     n = 40_000
     numbers = rng.integers(0, 3, n)
     sums = numbers * 2.0 + np.sqrt(numbers) * rng.standard_normal(n)  # mean 2, unit variance each
-    r, se = flux.batch_means_ratio(sums, numbers, 20)
+    r, se = flux.batch_means_ratio(sums, numbers, 200)
     total = numbers.sum()
-    # independent unit-variance observations: se = 1/sqrt(total); batch-means SE has 16 % relative
-    # scatter (B = 20), so allow 50 % (3 sigma)
+    # independent unit-variance observations: se = 1/sqrt(total); the batch-means SE has a relative
+    # scatter of 1/sqrt(2 (B - 1)) = 5 % with B = 200 blocks (of 200 times: independent, so short
+    # blocks suffice), so allow 15 % (3 sigma). tests/test_error_bars.py checks it over many records.
     assert r == pytest.approx(2.0, abs=4 / np.sqrt(total))
-    assert se == pytest.approx(1 / np.sqrt(total), rel=0.5)
+    assert se == pytest.approx(1 / np.sqrt(total), rel=0.15)
 
 
 def _synthetic_fields(rng, n_t=4000, n_reg=15, j0=-4000.0, R=30.0):

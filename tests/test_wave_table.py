@@ -57,8 +57,14 @@ def test_collapse_detects_different_curves():
 def test_pooled_modes_constancy():
     runs = [{"modes": [1, 2], "mode_U_blocks": [[10.0, 10.5], [10.2, 9.9], [9.8, 10.1]]}]
     res = pooling.pooled_modes(runs)
-    assert res["U_const"] == pytest.approx(10.08, abs=0.1)
-    assert res["chi2_dof_const"] < 2
+    # by hand: mode 1 = (10, 10.2, 9.8), mean 10, s.e.^2 0.04/3 (weight 75); mode 2 =
+    # (10.5, 9.9, 10.1), mean 61/6, s.e.^2 (0.28/3)/3 = 7/225 (weight 225/7): the weighted mean
+    # and its chi2 over 1 degree of freedom
+    w1, w2, m1, m2 = 75.0, 225.0 / 7.0, 10.0, 61.0 / 6.0
+    const = (w1 * m1 + w2 * m2) / (w1 + w2)
+    assert res["mode_U"] == pytest.approx([m1, m2], rel=1e-12)
+    assert res["U_const"] == pytest.approx(const, rel=1e-12)
+    assert res["chi2_dof_const"] == pytest.approx(w1 * (m1 - const) ** 2 + w2 * (m2 - const) ** 2, rel=1e-9)
 
 
 def test_wave_table_puts_the_papers_values_beside_the_sweep(tmp_path):
