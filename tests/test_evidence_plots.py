@@ -26,6 +26,13 @@ def test_fig1_both_versions_are_labelled_small_pngs(tmp_path):
         labels = [ax.get_ylabel() for ax in fig.axes] + [ax.get_xlabel() for ax in fig.axes]
         assert "time t (s)" in labels and "height y (cm)" in labels
         assert any("cm$^{-2}$" in lab for lab in labels) and any("cm s$^{-1}$" in lab for lab in labels)  # colour bars
+        # the strips show the fields themselves: density, and velocity (downward speed in grey),
+        # one box per (sample, region), time from the first sample to one interval past the last
+        shown = [ax.images[0] for ax in fig.axes if ax.images]
+        sign = -1.0 if fn is md_figures.fig1_grayscale else 1.0
+        np.testing.assert_array_equal(np.ma.filled(shown[0].get_array(), np.nan), f.density.T)
+        np.testing.assert_array_equal(np.ma.filled(shown[1].get_array(), np.nan), sign * f.velocity.T)
+        assert shown[0].get_extent() == [0.0, 600 * 5e-3, 0.0, 15.0]
         path = safe_write.save_figure(fig, tmp_path / name, dpi=150)
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         assert path.stat().st_size < 300_000

@@ -52,8 +52,16 @@ def test_outputs_and_structure(tiny):
             assert np.isfinite(p[key]), (name, key)
         assert len(p["transient"]) == 2 and len(p["run_kinetic_z"]) == 2
         assert len(res["runs"][name]["10.0"]) == 2
+        # the point's verdict number is its rule: U against dj/drho in the combined error
+        assert p["kinetic_z"] == pytest.approx((p["U"] - p["slope"]) / np.hypot(p["U_err"], p["slope_err"]), rel=1e-12)
+        assert p["U_err"] > 0 and p["slope_err"] > 0 and p["v_mean"] < 0   # the flow runs down the tube
     table = (out / "wave_sensitivity.md").read_text()
     assert "| mass_quadruple | 10.0 |" in table and "-41 ± 2" in table
+    for name, points in res["variants"].items():   # the table prints the points' own numbers
+        p = points["10.0"]
+        assert (f"| {name} | 10.0 | {p['U']:.1f} ± {p['U_err']:.1f} | {p['U_densest']:.1f} ± {p['U_densest_err']:.1f} "
+                f"| {p['v_mean']:.1f} ± {p['v_mean_err']:.1f} | {p['slope']:.1f} ± {p['slope_err']:.1f} "
+                f"| {p['kinetic_z']:.1f} |") in table, name
 
 
 def test_heavier_discs_flow_slower(tiny):
