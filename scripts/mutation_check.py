@@ -44,6 +44,20 @@ class Mutation:
 
 
 M = Mutation
+CLOSED = "tests/test_measurement_closed_forms.py"
+PARABOLA_EXACT = "test_vertex_slope_and_extremum_of_an_exact_parabola"
+PARABOLA_NOISY = "test_vertex_slope_and_extremum_of_a_noisy_quartic_within_their_errors"
+
+
+def twice(id: str, file: str, find: str, replace: str, closed: str, scene: str, models: str) -> tuple[Mutation, ...]:
+    """One mutation as two rows: its closed-form test alone, its reduced-scene test alone (a test
+    name of tests/test_measurement_closed_forms.py, or a test file)."""
+    def node(test: str) -> tuple[str, ...]:
+        return (test,) if test.startswith("tests/") else (f"{CLOSED}::{test}",)
+    return (Mutation(f"{id}[closed form]", file, find, replace, node(closed), models),
+            Mutation(f"{id}[reduced scene]", file, find, replace, node(scene), models))
+
+
 # the static dvc.yaml checks (the scratch copy is no git repository, which `dvc check-ignore` needs)
 DVC_DATA = ("tests/test_dvc_deps.py::test_deps_cover_the_data_each_stage_reads",
             "tests/test_dvc_deps.py::test_a_stage_missing_a_data_input_is_caught")
@@ -104,29 +118,32 @@ MUTATIONS = [
     M("dvc-check-ignores-cmd", "tests/dvc_pipeline.py",
       'values = [a.split("=", 1)[1] for a in _command(stage)[2:] if "=" in a]', "values = []",
       DVC_DATA, "the data-deps check blind to the stage command"),
-    # --- single points of failure of the measurement path ---
-    M("com-velocity-unweighted", "src/kinwave/analysis/fields.py",
-      "total = np.where(self.counts > 0, self.velocity * self.counts, 0.0).sum(axis=1)",
-      "total = np.where(self.counts > 0, self.velocity, 0.0).sum(axis=1)",
-      ("tests/test_measurement_closed_forms.py",), "region velocities averaged without their counts"),
-    M("flux-count-times-area", "src/kinwave/analysis/flux.py", "rows.append((c / fields.region_area, v,",
-      "rows.append((c * fields.region_area, v,", ("tests/test_measurement_closed_forms.py",),
-      "the density of a count as count x area"),
-    M("half-binned-unweighted", "src/kinwave/analysis/kinetic_limit.py",
-      "np.nan_to_num(np.asarray(velocity, dtype=np.float64)) * c, 0.0)",
-      "np.nan_to_num(np.asarray(velocity, dtype=np.float64)), 0.0)",
-      ("tests/test_measurement_closed_forms.py",), "half-region velocities summed without their counts"),
-    M("parabola-vertex-x1.05", "src/kinwave/analysis/flux.py", "        return self.R / 2\n",
-      "        return 1.05 * self.R / 2\n", ("tests/test_measurement_closed_forms.py",), "the parabola's vertex 5 % off"),
-    M("curve-extremum-x1.05", "src/kinwave/analysis/flux.py",
-      "return rho_min - float(coef[1] / (2 * coef[2])),", "return 1.05 * (rho_min - float(coef[1] / (2 * coef[2]))),",
-      ("tests/test_measurement_closed_forms.py",), "the measured curve's extremum 5 % off"),
-    M("local-slope-x1.05", "src/kinwave/analysis/flux.py", "return float(coef[1]), float(np.sqrt(cov[1, 1]))",
-      "return 1.05 * float(coef[1]), float(np.sqrt(cov[1, 1]))", ("tests/test_measurement_closed_forms.py",),
-      "the local slope dj/drho 5 % off"),
-    M("sample-interval-x1.05", "src/kinwave/analysis/fields.py", "return float(np.median(np.diff(self.times)))",
-      "return 1.05 * float(np.median(np.diff(self.times)))", ("tests/test_measurement_closed_forms.py",),
-      "the sample interval of binned fields 5 % off"),
+    # --- single points of failure of the measurement path: each caught by a closed form alone
+    # and by a reduced scene alone ---
+    *twice("com-velocity-unweighted", "src/kinwave/analysis/fields.py",
+           "total = np.where(self.counts > 0, self.velocity * self.counts, 0.0).sum(axis=1)",
+           "total = np.where(self.counts > 0, self.velocity, 0.0).sum(axis=1)",
+           "test_centre_of_mass_velocity_closed_form", "test_centre_of_mass_velocity_is_the_discs_mean_velocity",
+           "region velocities averaged without their counts"),
+    *twice("flux-count-times-area", "src/kinwave/analysis/flux.py", "rows.append((c / fields.region_area, v,",
+           "rows.append((c * fields.region_area, v,", "test_flux_curve_densities_are_counts_over_the_area_closed_form",
+           "test_flux_curve_averages_to_the_mean_density_and_flux", "the density of a count as count x area"),
+    *twice("half-binned-unweighted", "src/kinwave/analysis/kinetic_limit.py",
+           "np.nan_to_num(np.asarray(velocity, dtype=np.float64)) * c, 0.0)",
+           "np.nan_to_num(np.asarray(velocity, dtype=np.float64)), 0.0)",
+           "test_from_half_binned_weights_velocities_by_counts_closed_form",
+           "test_from_half_binned_flux_sums_the_discs_velocities", "half-region velocities summed without their counts"),
+    *twice("parabola-vertex-x1.05", "src/kinwave/analysis/flux.py", "        return self.R / 2\n",
+           "        return 1.05 * self.R / 2\n", PARABOLA_EXACT, PARABOLA_NOISY, "the parabola's vertex 5 % off"),
+    *twice("curve-extremum-x1.05", "src/kinwave/analysis/flux.py",
+           "return rho_min - float(coef[1] / (2 * coef[2])),", "return 1.05 * (rho_min - float(coef[1] / (2 * coef[2]))),",
+           PARABOLA_EXACT, PARABOLA_NOISY, "the measured curve's extremum 5 % off"),
+    *twice("local-slope-x1.05", "src/kinwave/analysis/flux.py", "return float(coef[1]), float(np.sqrt(cov[1, 1]))",
+           "return 1.05 * float(coef[1]), float(np.sqrt(cov[1, 1]))", PARABOLA_EXACT, PARABOLA_NOISY,
+           "the local slope dj/drho 5 % off"),
+    *twice("sample-interval-x1.05", "src/kinwave/analysis/fields.py", "return float(np.median(np.diff(self.times)))",
+           "return 1.05 * float(np.median(np.diff(self.times)))", "test_sample_interval_is_the_spacing_of_the_samples",
+           "tests/test_waves.py", "the sample interval of binned fields 5 % off"),
     # --- error estimates ---
     M("local-slope-error-x1.3", "src/kinwave/analysis/flux.py", "return float(coef[1]), float(np.sqrt(cov[1, 1]))",
       "return float(coef[1]), 1.3 * float(np.sqrt(cov[1, 1]))", ("tests/test_error_bars.py",),

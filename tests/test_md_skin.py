@@ -1,9 +1,9 @@
 """The neighbour-list skin is bookkeeping only: the trajectory is the same bits for any skin.
 
-A list that misses a pair in contact (a wrong rebuild threshold, a cutoff too short) changes the
-forces of that step, so runs with a small skin (rebuilt often) and a large one (rarely) part ways;
-the pairs the kernel sums are the touching ones whatever else the list holds, in the same order,
-so a correct list gives identical bits (seen: 0 difference after 2000 steps of the paper scene).
+The pairs the kernel sums are the touching ones whatever else the list holds, in the same order,
+so a correct list gives identical bits for any skin (seen: 0 difference after 2000 steps of the
+paper scene). These runs are too short (0.1 s) for a pair to close in by a skin between two
+builds, so a late rebuild or too narrow cells show only in tests/test_md_neighbour_contract.py.
 """
 
 from __future__ import annotations
