@@ -104,8 +104,11 @@ MUTATIONS = [
       "(j[:-lag] * rho[lag - 1:-1]).sum(), (rho[:-lag] * rho[lag - 1:-1]).sum()",
       ("tests/test_instrument_lag.py",), "the instrument rho(t + tau) one frame early"),
     M("instrument-lag-reported", "src/kinwave/studies/hydrodynamic_limit.py", '"iv_lag": lag * dt,',
-      '"iv_lag": (lag + 1) * dt,', ("tests/test_kinetic_limit_stage.py::test_reported_lag_is_the_lag_rule",),
+      '"iv_lag": (lag + 1) * dt,', ("tests/test_instrument_lag.py",),
       "the reported instrument lag not the lag used"),
+    M("instrument-lag-used", "src/kinwave/studies/hydrodynamic_limit.py", 'lag=lag, modes=list(waves_cfg["modes"])',
+      'lag=lag + 1, modes=list(waves_cfg["modes"])', ("tests/test_instrument_lag.py",),
+      "the moments summed with another lag than the one reported"),
     # --- the interface model ---
     M("interface-slope-4n0+1", "src/kinwave/interfaces/theory.py", "(4.0 * n0 + 2.0) / 45.0",
       "(4.0 * n0 + 1.0) / 45.0", ("tests/test_interfaces_theory.py",), "the early slope's finite-N0 term"),

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import csv
 import json
-import math
 import os
 import subprocess
 import sys
@@ -49,16 +48,6 @@ def test_outputs_one_row_per_length_size_and_density(tiny):
     assert {int(r["N"]) for r in rows} == {150, 281, 338}  # 18.75 x 15 = 281.25: N = 281
     text = (out / "kinetic_limit.md").read_text()
     assert text.startswith("# Does Eq. (3)") and "## Verdict" in text and "## Shape against scale" in text
-
-
-def test_reported_lag_is_the_lag_rule(tiny):
-    """Guards the reported instrument lag: the lag rule of the config (the time the mean flow needs
-    to carry the grains across iv_crossings = 1 region, at least one sample of 5 ms), in whole
-    samples, from the row's own region size and mean velocity (one seed: the run's vbar)."""
-    out, res = tiny
-    for r in res["rows"]:
-        samples = max(1, math.ceil(r["region_size"] / abs(r["v_mean"]) / 5e-3))
-        assert r["iv_lag"] == pytest.approx(samples * 5e-3, rel=1e-9), (r["region_size"], r["rho0"])
 
 
 def test_noise_below_variance_sub_poissonian_when_dense_and_correction_away_from_the_flow(tiny):
