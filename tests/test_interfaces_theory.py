@@ -33,10 +33,11 @@ def test_exact_slope_at_small_n0_by_direct_quadrature(n0):
     mean jump M = S/N0 (S the sum of the N0 jumps of the ring) to (S + g)/(N0 - 1). Hence
     dE[M]/dt = (J0/(R^2 L)) E[(c - a)^+ (N0 g + S)], g = |a - c| - |a - b| - |b - c|, densities iid
     uniform (W^2 in units of W = 1). S of the ring d-a-b-c-(e-)d: N0 = 4 has one more disc d, N0 = 5 two.
-    Midpoint rule on a 24^n0 grid of [-1, 1]^n0; the integrand has kinks, error O(h^2): the 20^n0
-    and 24^n0 grids differ by < 0.1 %, so 1 % tolerance (the two formulas differ by 6 % and 4.5 %).
+    Midpoint rule on a grid of [-1, 1]^n0 (24^4, 16^5 points); the integrand has kinks, error
+    O(h^2): measured 0.29 % (N0 = 4; 0.42 % on 20^4) and 0.71 % (N0 = 5; 1.25 % on 12^5) above the
+    formula, so 1.5 % tolerance (the two formulas differ by 5.9 % and 4.8 %).
     """
-    n = 24
+    n = {4: 24, 5: 16}[n0]
     g1 = (np.arange(n) + 0.5) * (2.0 / n) - 1.0
     axes = np.meshgrid(*([g1] * n0), indexing="ij", sparse=True)
     a, b, c, rest = axes[0], axes[1], axes[2], axes[3:]
@@ -44,7 +45,7 @@ def test_exact_slope_at_small_n0_by_direct_quadrature(n0):
     s = sum(np.abs(ring[k] - ring[(k + 1) % n0]) for k in range(n0))
     gain = np.abs(a - c) - np.abs(a - b) - np.abs(b - c)
     slope = float((np.maximum(c - a, 0.0) * (n0 * gain + s)).mean())
-    assert slope == pytest.approx(th.contrast_slope(n0, 1.0), rel=0.01)
+    assert slope == pytest.approx(th.contrast_slope(n0, 1.0), rel=0.015)
 
 
 def test_first_generation_curve_starts_with_the_large_n0_slope():
