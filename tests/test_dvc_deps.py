@@ -113,6 +113,10 @@ def test_a_stage_missing_a_data_input_is_caught():
     broken = copy.deepcopy(STAGES)
     broken["flux_density"]["deps"] = [d for d in broken["flux_density"]["deps"] if d != "data/bin_fields/fields.h5"]
     assert unread_data("flux_density", broken) == ["data/bin_fields/fields.h5"]
+    # a path given on the command line only (here md_paper's trajectory, which no config names)
+    broken = copy.deepcopy(STAGES)
+    broken["flux_density"]["cmd"] += " extra_input=data/md/paper/trajectory.h5"
+    assert unread_data("flux_density", broken) == ["data/md/paper/trajectory.h5"]
 
 
 def test_a_transitive_import_is_followed(tmp_path):
