@@ -9,8 +9,8 @@ The reference solves the same four equations with scipy's DOP853 at rtol 1e-13 (
 2 pi / sqrt(4 kappa / m), the ring's fastest mode, with the linearised stiffness kappa = (3/2) k_n delta0^{1/2}.
 
 Guards the order and the error constant of each integrator: Gear-5 with a corrector coefficient
-off by 2 % (c2 or c3 x 1.02) loses its order and its error at dt = T/400 grows many times
-(scripts/mutation_check.py); a Verlet with a wrong half-step falls to first order.
+off by 2 % (c2 x 1.02) falls to orders 4.35 and 4.20 and its error at dt = T/400 grows 8.5x
+(2.5e-13 cm; measured; c3 x 1.02 is caught too, scripts/mutation_check.py).
 """
 
 from __future__ import annotations
