@@ -26,6 +26,7 @@ def _fields(half_counts: np.ndarray, half_v: np.ndarray) -> kl.RegionFields:
     return kl.from_half_binned(half_counts, half_v, length=LENGTH, width=WIDTH)
 
 
+@pytest.mark.filterwarnings("ignore:.*scalar divide:RuntimeWarning")  # the mode ratios: a uniform tube has no mode power
 @pytest.mark.parametrize("lag", [1, 2, 3])
 def test_alternating_density_gives_the_lag_parity(lag: int) -> None:
     # every region holds 3 or 1 discs (in its lower half), alternately: rho - rho_bar = +-1/2 cm^-2
