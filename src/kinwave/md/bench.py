@@ -21,6 +21,14 @@ line, e.g. ``{"engine": "kinwave-verlet", "threads": 1, "n_particles": 375, "ste
 ``--thread-min-size`` also the threaded time loop (``run(..., threads=t)`` for each ``--threads``
 t > 1, with its ``speedup_vs_serial``) and the force kernel alone, serial and threaded
 (kinwave.md.parallel).
+
+Baselines (``--baseline REV[+nocontract],...``): an earlier commit of the engine, checked out into
+a temporary git worktree and run in a worker process of its own (the same interpreter, that
+commit's ``src`` first on the path), timed in the same interleaved repeats from the same state:
+so "ours against the old engine" and "ours against LAMMPS" are ratios of one run. ``+nocontract``
+removes "contract" from that commit's ``FASTMATH`` (the force kernels' floating-point licences), for
+the engine before it without fused multiply-adds. Each of our rows then has
+``speedup_vs_<baseline>``; the baseline's own rows are named ``baseline-<spec>-<integrator>``.
 """
 
 from __future__ import annotations
@@ -32,8 +40,10 @@ import shutil
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 
@@ -90,6 +100,72 @@ def _time_lammps(skin: float) -> Callable[[State, Tube, Grains, int], tuple[floa
     return timed
 
 
+# The baseline's worker: reads one JSON request a line (state file, tube length, integrator, steps),
+# runs that commit's kinwave.md.run on the state and answers with the wall and CPU seconds of the run.
+_BASELINE_WORKER = """
+import json, sys, time
+import numpy as np
+from kinwave.md import Grains, State, Tube, run
+for line in sys.stdin:
+    q = json.loads(line)
+    d = np.load(q["state"])
+    state = State(d["positions"], d["velocities"], time=float(d["time"]))
+    tube = Tube(length=q["length"])
+    t0, c0 = time.perf_counter(), time.process_time()
+    run(state, tube, Grains(), dt=q["dt"], n_steps=q["steps"], integrator=q["integrator"],
+        sample_every=q["steps"], keep=False)
+    print(json.dumps({"seconds": time.perf_counter() - t0, "cpu_seconds": time.process_time() - c0}),
+          flush=True)
+"""
+
+
+class Baseline:
+    """An earlier commit of the engine (``spec`` = REV or REV+nocontract) in a temporary worktree of
+    this repository, with a worker process that times its ``run`` (see the module docstring)."""
+
+    def __init__(self, spec: str, scratch: Path) -> None:
+        self.spec = spec
+        rev, _, variant = spec.partition("+")
+        if variant not in ("", "nocontract"):
+            raise ValueError(f"--baseline: {spec!r}: the variant after '+' must be 'nocontract'")
+        repo = Path(__file__).resolve().parents[3]
+        self.tree = scratch / spec
+        subprocess.run(["git", "-C", str(repo), "worktree", "add", "--detach", str(self.tree), rev],
+                       check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        self.repo = repo
+        if variant == "nocontract":
+            forces = self.tree / "src" / "kinwave" / "md" / "forces.py"
+            text = forces.read_text()
+            licences = next(line for line in text.splitlines() if line.startswith("FASTMATH = "))
+            forces.write_text(text.replace(licences, licences.replace('"contract", ', '')))
+        env = dict(os.environ, PYTHONPATH=str(self.tree / "src"))
+        env.pop("NUMBA_CACHE_DIR", None)  # its own cache, under its worktree
+        self.worker = subprocess.Popen([sys.executable, "-c", _BASELINE_WORKER], cwd=self.tree, env=env,
+                                       stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+        self.state_file = scratch / f"{spec}-state.npz"
+
+    def timer(self, integrator: str) -> Callable[[State, Tube, Grains, int], tuple[float, dict]]:
+        def timed(state: State, tube: Tube, grains: Grains, steps: int) -> tuple[float, dict]:
+            if grains != Grains():
+                raise ValueError("a baseline runs the bench's default grains only")
+            np.savez(self.state_file, positions=state.positions, velocities=state.velocities,
+                     time=state.time)
+            self.worker.stdin.write(json.dumps({"state": str(self.state_file), "length": tube.length,
+                                                "dt": PAPER_DT, "steps": steps,
+                                                "integrator": integrator}) + "\n")
+            self.worker.stdin.flush()
+            answer = json.loads(self.worker.stdout.readline())
+            return answer["seconds"], {"cpu_seconds": answer["cpu_seconds"]}
+
+        return timed
+
+    def close(self) -> None:
+        self.worker.stdin.close()
+        self.worker.wait()
+        subprocess.run(["git", "-C", str(self.repo), "worktree", "remove", "--force", str(self.tree)],
+                       check=False, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
 def ensure_lammps(install: bool) -> str | None:
     """The lmp executable; if absent and allowed (root with apt-get), install the Debian package."""
     exe = lammps.find_lammps()
@@ -121,6 +197,9 @@ def _parse(argv: list[str]) -> argparse.Namespace:
     p.add_argument("--thread-min-size", type=int, default=37500,
                    help="time the threaded time loop and force kernel for sizes N >= this")
     p.add_argument("--skin", type=float, default=lammps.DEFAULT_SKIN, help="LAMMPS neighbour skin (cm)")
+    p.add_argument("--baseline", default="",
+                   help="comma-separated earlier commits of the engine timed in the same run, each REV or "
+                        "REV+nocontract (that commit without FMA contraction), e.g. ee5e1b2,ee5e1b2+nocontract")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--install-lammps", action="store_true",
                    help="install the Debian package lammps if lmp is absent (root with apt-get only)")
@@ -128,6 +207,7 @@ def _parse(argv: list[str]) -> argparse.Namespace:
     args.sizes = [int(s) for s in args.sizes.split(",") if s]
     args.engines = [e for e in args.engines.split(",") if e]
     args.threads = [int(t) for t in args.threads.split(",") if t]
+    args.baseline = [b for b in args.baseline.split(",") if b]
     bad = [e for e in args.engines if e not in ENGINES]
     if bad:
         p.error(f"--engines: unknown {bad}; allowed {ENGINES}")
@@ -139,7 +219,22 @@ def _parse(argv: list[str]) -> argparse.Namespace:
 def main(argv: list[str]) -> int:
     args = _parse(argv)
     os.environ["OMP_NUM_THREADS"] = "1"
+    with tempfile.TemporaryDirectory(prefix="kinwave-bench-") as scratch:
+        baselines = []
+        try:
+            for spec in args.baseline:
+                baselines.append(Baseline(spec, Path(scratch)))
+            return _bench(args, baselines)
+        finally:
+            for b in baselines:
+                b.close()
+
+
+def _bench(args: argparse.Namespace, baselines: list[Baseline]) -> int:
     timers = {e: _time_kinwave(e.removeprefix("kinwave-")) for e in args.engines if e != "lammps"}
+    ours = list(timers)
+    timers |= {f"baseline-{b.spec}-{e.removeprefix('kinwave-')}": b.timer(e.removeprefix("kinwave-"))
+               for b in baselines for e in ours}
     missing_lammps = False
     if "lammps" in args.engines:
         if ensure_lammps(install=args.install_lammps) is None:
@@ -154,8 +249,8 @@ def main(argv: list[str]) -> int:
         work = state.n_particles * steps
         seconds: dict[str, list[float]] = {engine: [] for engine in timers}
         info: dict[str, list[dict]] = {engine: [] for engine in timers}
-        threaded = {f"{e}@{t}": _time_kinwave(e.removeprefix("kinwave-"), t) for e in timers
-                    if e != "lammps" and n >= args.thread_min_size for t in args.threads if t > 1}
+        threaded = {f"{e}@{t}": _time_kinwave(e.removeprefix("kinwave-"), t) for e in ours
+                    if n >= args.thread_min_size for t in args.threads if t > 1}
         for engine in threaded:
             seconds[engine], info[engine] = [], []
         for engine, timed in (timers | threaded).items():  # compile (or load the cache) untimed
@@ -180,6 +275,11 @@ def main(argv: list[str]) -> int:
             }
             if threads:
                 row["speedup_vs_serial"] = rate[key] / rate[engine]
+            if engine in ours:
+                for b in baselines:
+                    old = f"baseline-{b.spec}-{engine.removeprefix('kinwave-')}"
+                    row[f"speedup_vs_{b.spec}"] = rate[key] / rate[old]
+                    row[f"speedup_vs_{b.spec}_cpu"] = cpu_rate[key] / cpu_rate[old]
             if engine == "lammps":
                 row |= {"process_seconds": statistics.median(x["process_seconds"] for x in info[engine]),
                         "skin": args.skin,
@@ -226,7 +326,7 @@ def kernel_threads(state: State, tube: Tube, grains: Grains, *, threads: list[in
     acc, worst, partner = np.zeros((n, 2)), np.zeros(n), np.zeros(n, dtype=np.int64)
     off, idx = lists[True]
     calls = default_steps(n, particle_evals)
-    work = {t: half_work_arrays(off, n, t, off[-1]) for t in [1, *threads]}
+    work = {t: half_work_arrays(off, idx, n, t, off[-1]) for t in [1, *threads]}
     variants: list[tuple[str, Callable[[], object], int]] = [
         ("serial-half-list", lambda: accelerations_half_csr(x, v, off, idx, *work[1], p, acc), 1),
         ("serial-full-list", lambda: accelerations_csr(x, v, *lists[False], p, acc, worst, partner), 1)]
