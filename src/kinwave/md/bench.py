@@ -326,7 +326,7 @@ def kernel_threads(state: State, tube: Tube, grains: Grains, *, threads: list[in
     acc, worst, partner = np.zeros((n, 2)), np.zeros(n), np.zeros(n, dtype=np.int64)
     off, idx = lists[True]
     calls = default_steps(n, particle_evals)
-    work = {t: half_work_arrays(off, idx, n, t, off[-1]) for t in [1, *threads]}
+    work = {t: half_work_arrays(off, n, t, off[-1]) for t in [1, *threads]}
     variants: list[tuple[str, Callable[[], object], int]] = [
         ("serial-half-list", lambda: accelerations_half_csr(x, v, off, idx, *work[1], p, acc), 1),
         ("serial-full-list", lambda: accelerations_csr(x, v, *lists[False], p, acc, worst, partner), 1)]

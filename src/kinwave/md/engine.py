@@ -20,7 +20,7 @@ from kinwave import numba_cache  # noqa: F401  (sets NUMBA_CACHE_DIR before numb
 from kinwave.io.config_check import fits_in_memory
 from kinwave.md import integrators as _int
 from kinwave.md.forces import P_A, accelerations_half_csr, force_params, half_work_arrays
-from kinwave.md.neighbours import build_csr, capacity, reverse_csr
+from kinwave.md.neighbours import build_csr, capacity, owners
 from kinwave.md.params import Grains, Tube, validate, validate_dt
 from kinwave.md.state import State, Trajectory
 
@@ -50,8 +50,8 @@ class _Workspace:
     cap: int        # most neighbours a disc may have (kinwave.md.neighbours.capacity)
     off: np.ndarray  # compressed neighbour list: disc i's neighbours are idx[off[i]:off[i + 1]]
     idx: np.ndarray
-    work_i: tuple  # the force kernel's contacts, reverse list and chunks (kinwave.md.forces
-    work_f: tuple  # .half_work_arrays) and its force slots
+    work_i: tuple  # the force kernel's (owner, touch_i, touch_j, chunk_end), kinwave.md.forces
+    work_f: tuple  # and its (sums, pair_force): half_work_arrays
     xref: np.ndarray
     worst: np.ndarray
     partner: np.ndarray
@@ -67,14 +67,13 @@ def _workspace(state: State, tube: Tube, grains: Grains, skin: float, max_overla
     a = grains.radius
     cap = capacity(a, skin, max_overlap * a) + 1
     off = np.zeros(n + 1, dtype=np.int64)
-    idx = np.empty(n * cap, dtype=np.int64)  # untouched pages of np.empty cost no memory
-    work_i, work_f = half_work_arrays(off, idx, n, threads, n * cap)
+    work_i, work_f = half_work_arrays(off, n, threads, n * cap)
     ws = _Workspace(
         p=force_params(tube.width, tube.length, tube.gravity, a, grains.mass,
                        grains.k_n, grains.gamma_n, grains.gamma_s),
         cutoff=2.0 * a + skin, half_skin=0.5 * skin, max_overlap=max_overlap * a, max_step=max_step * a,
         threaded=threads > 1, cap=cap, off=off,
-        idx=idx,
+        idx=np.empty(n * cap, dtype=np.int64),  # untouched pages of np.empty cost no memory
         work_i=work_i, work_f=work_f,
         xref=np.zeros((n, 2)),
         worst=np.zeros(n), partner=np.zeros(n, dtype=np.int64),
@@ -86,7 +85,7 @@ def _workspace(state: State, tube: Tube, grains: Grains, skin: float, max_overla
     if most >= cap:
         raise BlowUpError(f"a disc has {most} neighbours within {ws.cutoff:g} cm, more than "
                           f"non-overlapping discs allow ({cap}): the state is overlapped")
-    reverse_csr(ws.off, ws.idx, ws.work_i[5], ws.work_i[6])
+    owners(ws.off, ws.work_i[0])
     return ws
 
 

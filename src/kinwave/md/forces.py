@@ -31,7 +31,7 @@ import numba
 import numpy as np
 
 from kinwave import numba_cache  # noqa: F401  (sets NUMBA_CACHE_DIR before numba loads)
-from kinwave.md.neighbours import min_image, padded_to_csr, reverse_csr
+from kinwave.md.neighbours import min_image, owners, padded_to_csr
 
 P_W, P_L, P_G, P_A, P_M, P_KN, P_GN, P_GS = 0, 1, 2, 3, 4, 5, 6, 7
 
@@ -46,13 +46,20 @@ def force_params(width: float, length: float, gravity: float, radius: float, mas
 # No contraction into fused multiply-adds (where the compiler fuses depends on the code around an
 # expression and on the processor, so a refactor or another machine would change the last bit of a
 # force and the chaotic flow then the trajectory), no reassociation (it could reorder a disc's sum
-# over its neighbours, and the sum must not depend on which non-contacts the list holds or on the
-# vector width) and no "no NaN / no inf" (the blow-up guard tests for them). The compiled code is
-# deterministic: a resumed run repeats an uninterrupted one bit for bit, on any number of threads.
+# over its neighbours, and the sum must not depend on which non-contacts the list holds) and no
+# "no NaN / no inf" (the blow-up guard tests for them). The compiled code is deterministic: a
+# resumed run repeats an uninterrupted one bit for bit.
 FASTMATH = {"arcp", "nsz"}
+# numpy's error model for the kernels: a float division by zero gives inf or NaN (which the guard
+# catches) instead of a test and a branch before every division for Python's ZeroDivisionError.
+KERNEL = {"cache": True, "fastmath": FASTMATH, "error_model": "numpy"}
+
+# Below this many discs the serial kernel tests each listed pair with a branch instead of
+# compacting the contacts first (kinwave.md.forces.accelerations_half_csr; the same bits either way).
+PREDICTABLE_BELOW = 2000
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(**KERNEL)
 def pair_force(dx: float, dy: float, dvx: float, dvy: float, delta: float, r: float,
                k_n: float, gamma_n: float, gamma_s: float, m_e: float) -> tuple[float, float]:
     """Eqs. (1a)-(1b): the force on i from j, given r = R_i - R_j = (dx, dy) of length ``r``,
@@ -67,7 +74,7 @@ def pair_force(dx: float, dy: float, dvx: float, dvy: float, delta: float, r: fl
     return fn * nx + fs * ny, fn * ny - fs * nx
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(**KERNEL)
 def contact(dx: float, dy: float, dvx: float, dvy: float, length: float, d: float, k_n: float,
             gamma_n: float, gamma_s: float, m_e: float) -> tuple[float, float, float]:
     """The force of Eqs. (1a)-(1b) between two discs at separation (dx, dy) (periodic in y) and
@@ -84,7 +91,7 @@ def contact(dx: float, dy: float, dvx: float, dvy: float, length: float, d: floa
     return px, py, delta
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(**KERNEL)
 def wall_forces(xi: float, vxi: float, vyi: float, a: float, width: float, k_n: float,
                 gamma_n: float, gamma_s: float, m: float) -> tuple[float, float, float, int]:
     """The walls on a disc at x = ``xi``: a disc of infinite radius and mass (m_e = m), r given as
@@ -110,7 +117,7 @@ def wall_forces(xi: float, vxi: float, vyi: float, a: float, width: float, k_n: 
     return fx, fy, worst, which
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(**KERNEL)
 def accelerations_csr(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: np.ndarray, p: np.ndarray,
                       acc: np.ndarray, worst: np.ndarray, partner: np.ndarray) -> None:
     """Accelerations (N, 2) from Eqs. (1a)-(1b), walls and gravity -g along y, written into ``acc``,
@@ -154,144 +161,161 @@ def accelerations_csr(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: np.nda
         partner[i] = wj
 
 
-@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def find_contacts(lo: int, hi: int, x: np.ndarray, off: np.ndarray, idx: np.ndarray, p: np.ndarray,
-                  slot: np.ndarray, touch_i: np.ndarray, touch_j: np.ndarray, tbeg: np.ndarray,
-                  tend: np.ndarray) -> tuple[float, float]:
-    """Pass (1) of the half-list kernel for discs ``lo`` .. ``hi - 1``: their listed pairs in list
-    order, those whose centres are closer than 2a compacted into ``touch_i``/``touch_j`` from index
-    ``off[lo]`` on, disc i's contacts at ``tbeg[i]`` .. ``tend[i] - 1``, and ``slot[k]``, where
-    pair k's force will be (its contact, or the last slot, which holds zero). Branch-free: every
-    pair is written, the count advances only for a contact (a branch per pair is a coin toss in a
-    dense flow). Returns the smallest squared distance of a contact (inf if none) and the largest
-    wall overlap of these discs (<= 0 if none)."""
-    W, L, a = p[P_W], p[P_L], p[P_A]
-    d2 = (2.0 * a) * (2.0 * a)
-    zero = slot.shape[0]
-    t = off[lo]
-    near = math.inf
-    wall = -math.inf
+@numba.njit(**KERNEL)
+def compact_touching(x: np.ndarray, owner: np.ndarray, idx: np.ndarray, lo: int, hi: int,
+                     length: float, d2: float, touch_i: np.ndarray, touch_j: np.ndarray) -> int:
+    """Pass (1) of the half-list kernels: the pairs k = ``lo`` .. ``hi - 1`` of the list whose centres
+    are closer than sqrt(``d2``), in order, into ``touch_i``/``touch_j`` from index ``lo`` on (a
+    branch-free compaction: every pair is written, the count advances only for a contact). Returns
+    the index after the last contact."""
+    t = lo
+    for k in range(lo, hi):
+        i = owner[k]
+        j = idx[k]
+        dx = x[i, 0] - x[j, 0]
+        dy = min_image(x[i, 1] - x[j, 1], length)
+        touch_i[t] = i
+        touch_j[t] = j
+        t += dx * dx + dy * dy < d2
+    return t
+
+
+@numba.njit(**KERNEL)
+def finish_discs(lo: int, hi: int, x: np.ndarray, v: np.ndarray, sums: np.ndarray, p: np.ndarray,
+                 acc: np.ndarray) -> float:
+    """The last pass of the half-list kernels for discs ``lo`` .. ``hi - 1``: the walls, the pair
+    sums and gravity into ``acc``, ``sums`` set back to zero; returns the largest wall overlap."""
+    W, g, a, m = p[P_W], p[P_G], p[P_A], p[P_M]
+    kn, gn, gs = p[P_KN], p[P_GN], p[P_GS]
+    most = 0.0
     for i in range(lo, hi):
-        tbeg[i] = t
-        xi = x[i, 0]
-        yi = x[i, 1]
-        for k in range(off[i], off[i + 1]):
-            j = idx[k]
-            dx = xi - x[j, 0]
-            dy = min_image(yi - x[j, 1], L)
-            r2 = dx * dx + dy * dy
-            hit = r2 < d2
-            touch_i[t] = i
-            touch_j[t] = j
-            slot[k] = t if hit else zero
-            near = min(near, r2 if hit else math.inf)
-            t += hit
-        tend[i] = t
-        wall = max(wall, max(a - xi, a - (W - xi)))
-    return near, wall
+        px, py, dw, _ = wall_forces(x[i, 0], v[i, 0], v[i, 1], a, W, kn, gn, gs, m)
+        most = max(most, dw)
+        acc[i, 0] = (sums[i, 2] + (sums[i, 0] + px)) / m
+        acc[i, 1] = (sums[i, 3] + (sums[i, 1] + py)) / m - g
+        for c in range(4):
+            sums[i, c] = 0.0
+    return most
 
 
-@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+@numba.njit(cache=True)
+def add_pair(sums: np.ndarray, i: int, j: int, px: float, py: float) -> None:
+    """Newton's third law into the half-list kernels' sums: the force (px, py) on disc i to its own
+    pairs' sum ``sums[i, :2]``, minus it to the pairs-naming-j sum ``sums[j, 2:]``."""
+    sums[i, 0] += px
+    sums[i, 1] += py
+    sums[j, 2] -= px
+    sums[j, 3] -= py
+
+
+@numba.njit(**KERNEL)
 def contact_forces(lo: int, hi: int, x: np.ndarray, v: np.ndarray, touch_i: np.ndarray,
-                   touch_j: np.ndarray, p: np.ndarray, fx: np.ndarray, fy: np.ndarray) -> None:
-    """Pass (2) of the half-list kernel for contacts ``lo`` .. ``hi - 1``: Eqs. (1a)-(1b) on
-    ``touch_i[t]`` from ``touch_j[t]`` into ``fx[t]``, ``fy[t]``. No branch (one centre on
-    another, r = 0, has no normal direction: zero force, and its overlap 2a trips the guard), so
-    the compiler can vectorise the loop; vector square roots and divisions round as scalar ones,
-    and no sum runs across contacts: the same bits as one contact at a time."""
+                   touch_j: np.ndarray, p: np.ndarray, pair_force: np.ndarray) -> None:
+    """Pass (2) of the chunked kernel for contacts ``lo`` .. ``hi - 1``: Eqs. (1a)-(1b) on
+    ``touch_i[t]`` from ``touch_j[t]`` and their overlap into ``pair_force[t]``."""
     L, d, me = p[P_L], 2.0 * p[P_A], 0.5 * p[P_M]
     kn, gn, gs = p[P_KN], p[P_GN], p[P_GS]
     for t in range(lo, hi):
         i = touch_i[t]
         j = touch_j[t]
-        dx = x[i, 0] - x[j, 0]
-        dy = min_image(x[i, 1] - x[j, 1], L)
-        r2 = dx * dx + dy * dy
-        same = r2 == 0.0
-        r = math.sqrt(1.0 if same else r2)
-        px, py = pair_force(dx, dy, v[i, 0] - v[j, 0], v[i, 1] - v[j, 1], d - r, r, kn, gn, gs, me)
-        fx[t] = 0.0 if same else px
-        fy[t] = 0.0 if same else py
+        px, py, delta = contact(x[i, 0] - x[j, 0], x[i, 1] - x[j, 1], v[i, 0] - v[j, 0],
+                                v[i, 1] - v[j, 1], L, d, kn, gn, gs, me)
+        pair_force[t, 0] = px
+        pair_force[t, 1] = py
+        pair_force[t, 2] = delta
 
 
-@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def pair_forces(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: np.ndarray, work_i: tuple,
-                work_f: tuple, p: np.ndarray) -> float:
-    """Passes (1) and (2) of the half-list kernel over all pairs, one range of discs per chunk
-    (``len(chunk)`` of them, ``numba.prange``: threads in kinwave.md.parallel's build). Each
-    contact's force is computed once, in a slot of its own; nothing is summed across discs, so the
-    results do not depend on the chunks or threads. Returns the largest overlap of a pair or wall
-    (<= 0 if none)."""
-    slot, touch_i, touch_j, tbeg, tend, _, _, chunk = work_i
-    fx, fy = work_f
-    n = x.shape[0]
-    chunks = chunk.shape[0]
-    near = np.empty(chunks)
-    wall = np.empty(chunks)
-    for c in numba.prange(chunks):
-        lo = c * n // chunks
-        hi = (c + 1) * n // chunks
-        near[c], wall[c] = find_contacts(lo, hi, x, off, idx, p, slot, touch_i, touch_j, tbeg, tend)
-        contact_forces(off[lo], tend[hi - 1] if hi > lo else off[lo], x, v, touch_i, touch_j, p,
-                       fx, fy)
-    # the largest overlap 2a - sqrt(r2) is that of the smallest r2 (both roundings are monotonic)
-    return max(2.0 * p[P_A] - math.sqrt(near.min()), wall.max())
-
-
-@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy", inline="always")
-def disc_acceleration(i: int, x: np.ndarray, v: np.ndarray, slot: np.ndarray, tbeg: np.ndarray,
-                      tend: np.ndarray, roff: np.ndarray, rk: np.ndarray, fx: np.ndarray,
-                      fy: np.ndarray, p: np.ndarray) -> tuple[float, float]:
-    """Pass (3) of the half-list kernel for disc i: the forces of its pairs (h, i), h < i, in
-    increasing h (minus those on h, Newton's third law), then of its own pairs (i, j) in increasing
-    j plus the walls, and gravity. Non-contacts add nothing (a zero slot), so the sums do not depend
-    on which non-contacts the list holds or on when it was built. The arrays are those of
-    :func:`half_work_arrays` (passed one by one: a tuple of arrays costs a copy and reference
-    counts at every call)."""
-    lowx = 0.0
-    lowy = 0.0
-    for r in range(roff[i], roff[i + 1]):
-        s = slot[rk[r]]
-        lowx -= fx[s]
-        lowy -= fy[s]
-    ownx = 0.0
-    owny = 0.0
-    for t in range(tbeg[i], tend[i]):
-        ownx += fx[t]
-        owny += fy[t]
-    px, py, _, _ = wall_forces(x[i, 0], v[i, 0], v[i, 1], p[P_A], p[P_W], p[P_KN], p[P_GN],
-                               p[P_GS], p[P_M])
-    m = p[P_M]
-    return (lowx + (ownx + px)) / m, (lowy + (owny + py)) / m - p[P_G]
-
-
-@numba.njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+@numba.njit(**KERNEL)
 def accelerations_half_csr(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: np.ndarray,
                            work_i: tuple, work_f: tuple, p: np.ndarray, acc: np.ndarray) -> float:
-    """The engine's kernel: accelerations (N, 2) from Eqs. (1a)-(1b), walls and gravity into
+    """The serial engine's kernel: accelerations (N, 2) from Eqs. (1a)-(1b), walls and gravity into
     ``acc``, from a half neighbour list (j > i only, ``half=True``): each pair once, the force on j
-    as minus that on i (Newton's third law). Returns the largest overlap of any pair or wall (<= 0
-    if none), for the blow-up guard; :func:`overlaps_half_csr` names the discs when it is too large.
+    as minus that on i (Newton's third law). Returns the largest overlap of any pair or wall (0 if
+    none), for the blow-up guard; :func:`overlaps_half_csr` names the discs when it is too large.
 
-    Work arrays (:func:`half_work_arrays`): ``work_i`` = (slot, touch_i, touch_j, tbeg, tend,
-    roff, rk, chunk), the reverse list ``rk[roff[i]:roff[i + 1]]`` (the pairs (h, i) in increasing
-    h) filled for ``off``; ``work_f`` = (fx, fy), a force slot per contact and a zero slot.
+    Work arrays: ``work_i`` = (owner, touch_i, touch_j, chunk_end), ``owner[k]`` the first disc of
+    pair k (:func:`kinwave.md.neighbours.owners`), touch_i/touch_j as long as the list;
+    ``work_f`` = (sums (N, 4), zero on entry and on exit; pair_force, unused here).
 
-    Three passes: (1) the contacts compacted out of the list (:func:`find_contacts`), (2) their
-    forces, vectorised (:func:`contact_forces`), (3) per disc, the sums (:func:`disc_acceleration`).
-    The step loops of kinwave.md.integrators do pass (3) in the same loop as the kick and drift.
-    It computes each pair once instead of twice; the results agree with the full list
-    (:func:`accelerations_csr`) to round-off (the summation order differs), not bit for bit.
+    Three passes, none with a branch on the data but the walls': (1) the pairs of the list in order,
+    those in contact compacted into touch_i/touch_j (:func:`compact_touching`); (2) their forces,
+    summed into ``sums[i, :2]`` for the first disc and, with minus sign, into ``sums[j, 2:]``;
+    (3) per disc, the walls, the two sums and gravity (:func:`finish_discs`). A loop over discs and
+    their neighbours with "skip if not touching" is a coin toss per pair in a dense flow:
+    mispredicted, it made that loop up to 1.5x slower on large or freshly started tubes (docs/md.md).
+    Below ``PREDICTABLE_BELOW`` discs the processor's branch predictor learns the whole tube's
+    contact pattern, and that loop (passes 1 and 2 in one, the same sums in the same order) is
+    ~10 % faster than the compaction (kernel alone, N = 375; equal at N = 3,750).
+
+    The sums stay independent of when the list was built: disc i gets the forces of the pairs
+    (h, i), h < i, in increasing h, then of its own pairs (i, j) in increasing j plus the walls;
+    non-contacts add nothing. It computes each pair once instead of twice (~1.4x faster on the paper
+    scene than the full list); the results agree with the full list to round-off (the summation
+    order differs), not bit for bit. :func:`accelerations_half_chunked` gives the same bits.
     """
-    most = pair_forces(x, v, off, idx, work_i, work_f, p)
-    slot, _, _, tbeg, tend, roff, rk, _ = work_i
-    fx, fy = work_f
-    for i in numba.prange(x.shape[0]):
-        acc[i, 0], acc[i, 1] = disc_acceleration(i, x, v, slot, tbeg, tend, roff, rk, fx, fy, p)
+    owner, touch_i, touch_j, _ = work_i
+    sums = work_f[0]
+    n = x.shape[0]
+    L, d, me = p[P_L], 2.0 * p[P_A], 0.5 * p[P_M]
+    kn, gn, gs = p[P_KN], p[P_GN], p[P_GS]
+    most = 0.0
+    if n < PREDICTABLE_BELOW:  # the branch predictor learns a small tube's contacts: skip branches
+        for i in range(n):
+            for k in range(off[i], off[i + 1]):
+                j = idx[k]
+                px, py, delta = contact(x[i, 0] - x[j, 0], x[i, 1] - x[j, 1], v[i, 0] - v[j, 0],
+                                        v[i, 1] - v[j, 1], L, d, kn, gn, gs, me)
+                if delta <= 0.0:
+                    continue
+                add_pair(sums, i, j, px, py)
+                most = max(most, delta)
+        return max(most, finish_discs(0, n, x, v, sums, p, acc))
+    end = compact_touching(x, owner, idx, 0, off[n], L, d * d, touch_i, touch_j)
+    for t in range(end):
+        i = touch_i[t]
+        j = touch_j[t]
+        px, py, delta = contact(x[i, 0] - x[j, 0], x[i, 1] - x[j, 1], v[i, 0] - v[j, 0],
+                                v[i, 1] - v[j, 1], L, d, kn, gn, gs, me)
+        add_pair(sums, i, j, px, py)
+        most = max(most, delta)
+    return max(most, finish_discs(0, n, x, v, sums, p, acc))
+
+
+@numba.njit(**KERNEL)
+def accelerations_half_chunked(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: np.ndarray,
+                               work_i: tuple, work_f: tuple, p: np.ndarray, acc: np.ndarray) -> float:
+    """:func:`accelerations_half_csr` in chunks that threads can share (kinwave.md.parallel
+    compiles it with ``parallel=True``), giving the same bits on any number of threads.
+
+    The list is cut into ``len(chunk_end)`` equal ranges of pairs. (1) Each range compacts its
+    contacts in place (``chunk_end[c]`` = where its contacts end) and (2) computes their forces into
+    ``pair_force`` (pairs, 3) = (F_x, F_y, overlap), one slot each: parallel, no race. (3) One thread
+    adds them up in list order, exactly the serial kernel's sums; (4) per disc, walls and gravity,
+    parallel. Pass (3) stays serial: it costs ~1/4 of the serial kernel.
+    """
+    owner, touch_i, touch_j, chunk_end = work_i
+    sums, pair_force = work_f
+    n = x.shape[0]
+    pairs = off[n]
+    chunks = chunk_end.shape[0]
+    d = 2.0 * p[P_A]
+    for c in numba.prange(chunks):
+        lo = c * pairs // chunks
+        chunk_end[c] = compact_touching(x, owner, idx, lo, (c + 1) * pairs // chunks, p[P_L], d * d,
+                                        touch_i, touch_j)
+    for c in numba.prange(chunks):
+        contact_forces(c * pairs // chunks, chunk_end[c], x, v, touch_i, touch_j, p, pair_force)
+    most = 0.0
+    for c in range(chunks):
+        for t in range(c * pairs // chunks, chunk_end[c]):
+            add_pair(sums, touch_i[t], touch_j[t], pair_force[t, 0], pair_force[t, 1])
+            most = max(most, pair_force[t, 2])
+    for c in numba.prange(chunks):
+        most = max(most, finish_discs(c * n // chunks, (c + 1) * n // chunks, x, v, sums, p, acc))
     return most
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(**KERNEL)
 def overlaps_half_csr(x: np.ndarray, off: np.ndarray, idx: np.ndarray, p: np.ndarray,
                       worst: np.ndarray, partner: np.ndarray) -> None:
     """For the blow-up guard's report: ``worst[i]``, the largest overlap of disc i (0 if none),
@@ -335,24 +359,21 @@ def accelerations_half(x: np.ndarray, v: np.ndarray, nbr: np.ndarray, nn: np.nda
     layout ``nbr[i, :nn[i]]``; returns the largest overlap."""
     off, idx = padded_to_csr(nbr, nn)
     overlaps_half_csr(x, off, idx, p, worst, partner)
-    work_i, work_f = half_work_arrays(off, idx, len(x), 1, off[-1])
+    work_i, work_f = half_work_arrays(off, len(x), 1, off[-1])
     return accelerations_half_csr(x, v, off, idx, work_i, work_f, p, acc)
 
 
 @numba.njit(cache=True)
-def half_work_arrays(off: np.ndarray, idx: np.ndarray, n: int, chunks: int,
-                     room: int) -> tuple[tuple, tuple]:
-    """The work arrays of :func:`accelerations_half_csr` for ``n`` discs and lists of up to
-    ``room`` pairs, the discs cut in ``chunks`` ranges: (slot, touch_i, touch_j, tbeg, tend, roff,
-    rk, chunk) with the reverse list filled for the list (``off``, ``idx``; call
-    :func:`kinwave.md.neighbours.reverse_csr` after each build), and (fx, fy), one slot a pair and
-    a zero slot. Untouched pages of the large arrays cost no memory."""
-    work_i = (np.empty(room, dtype=np.int64), np.empty(room, dtype=np.int64),
-              np.empty(room, dtype=np.int64), np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64),
-              np.zeros(n + 1, dtype=np.int64), np.empty(room, dtype=np.int64),
+def half_work_arrays(off: np.ndarray, n: int, chunks: int, room: int) -> tuple[tuple, tuple]:
+    """The work arrays of the half-list kernels for ``n`` discs, lists of up to ``room`` pairs, cut
+    in ``chunks`` ranges (the chunked kernel): (owner, touch_i, touch_j, chunk_end), owner filled
+    for the list ``off``, and (sums, pair_force). Untouched pages of the large arrays cost no
+    memory (the serial kernel never touches pair_force)."""
+    owner = np.empty(room, dtype=np.int64)
+    owners(off, owner)
+    work_i = (owner, np.empty(room, dtype=np.int64), np.empty(room, dtype=np.int64),
               np.zeros(chunks, dtype=np.int64))
-    reverse_csr(off, idx, work_i[5], work_i[6])
-    return work_i, (np.zeros(room + 1), np.zeros(room + 1))
+    return work_i, (np.zeros((n, 4)), np.empty((room, 3)))
 
 
 def elastic_energy(positions: np.ndarray, width: float, length: float, radius: float,

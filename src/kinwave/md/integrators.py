@@ -27,7 +27,9 @@ The check adds four extrema to the loop over discs and changes no operation of t
 they return the index of the step that failed, i.e. the number of steps
 completed before it. The state left behind is for the report only (Verlet finds a non-finite value
 in the pass that also starts the next step; the engine raises and discards it). The loops over discs are ``numba.prange``: a plain
-``range`` in the serial build, threads in kinwave.md.parallel's build.
+``range`` in the serial build, threads in kinwave.md.parallel's build. They and the force kernels use
+numba's numpy error model: a float division has no zero test in front of it (a zero divisor gives
+inf or NaN, which the guard reports).
 """
 
 from __future__ import annotations
@@ -37,8 +39,8 @@ import math
 import numba
 
 from kinwave import numba_cache  # noqa: F401  (sets NUMBA_CACHE_DIR before numba loads)
-from kinwave.md.forces import P_L, disc_acceleration, overlaps_half_csr, pair_forces
-from kinwave.md.neighbours import build_csr, mean_displacement, min_image, moved_too_far, reverse_csr, wrap_y
+from kinwave.md.forces import P_L, accelerations_half_csr, overlaps_half_csr
+from kinwave.md.neighbours import build_csr, mean_displacement, min_image, moved_too_far, owners, wrap_y
 
 INTEGRATORS = ("verlet", "gear5")
 
@@ -46,19 +48,25 @@ ERR_NONFINITE, ERR_OVERLAP, ERR_NEIGHBOURS, ERR_STEP = 1, 2, 3, 4  # err[0]; 0 w
 
 
 @numba.njit(cache=True)
-def pair_forces_at(x, vpred, p, cutoff, cap, off, idx, work_i, work_f, xref, worst, partner, err,
-                   k, max_overlap, rebuild) -> float:
-    """The pair forces at (x, vpred) into the kernel's slots (kinwave.md.forces.pair_forces, each
-    pair once), rebuilding the neighbour list first if ``rebuild``; returns the largest overlap,
-    and when it exceeds ``max_overlap`` fills ``worst``/``partner`` for the guard's report, or -1
-    (and ``err`` set) if the rebuilt list overflowed. The step loops finish the discs
-    (kinwave.md.forces.disc_acceleration) in their pass over the discs."""
-    if rebuild and not refresh(x, p, cutoff, cap, off, idx, work_i, xref, err, k):
-        return -1.0
-    most = pair_forces(x, vpred, off, idx, work_i, work_f, p)
+def neighbour_forces(x, v, off, idx, work_i, work_f, p, acc, worst, partner, max_overlap) -> float:
+    """The forces of the half list (kinwave.md.forces.accelerations_half_csr, each pair once,
+    Newton's third law, with its work arrays ``work_i``, ``work_f``); returns the largest overlap,
+    and when it exceeds ``max_overlap`` fills ``worst``/``partner`` for the guard's report.
+    kinwave.md.parallel compiles this and the loops below again with the chunked kernel on threads."""
+    most = accelerations_half_csr(x, v, off, idx, work_i, work_f, p, acc)
     if most > max_overlap:
         overlaps_half_csr(x, off, idx, p, worst, partner)
     return most
+
+
+@numba.njit(cache=True)
+def forces_at(x, vpred, p, cutoff, cap, off, idx, work_i, work_f, xref, acc, worst, partner, err,
+              k, max_overlap, rebuild) -> float:
+    """Accelerations at (x, vpred) into ``acc``, rebuilding the neighbour list first if
+    ``rebuild``; the largest overlap, or -1 (and ``err`` set) if the rebuilt list overflowed."""
+    if rebuild and not refresh(x, p, cutoff, cap, off, idx, work_i[0], xref, err, k):
+        return -1.0
+    return neighbour_forces(x, vpred, off, idx, work_i, work_f, p, acc, worst, partner, max_overlap)
 
 
 @numba.njit(cache=True)
@@ -77,8 +85,8 @@ def not_finite(coords_sum) -> bool:
 
 
 @numba.njit(cache=True)
-def refresh(x, p, cutoff, cap, off, idx, work_i, xref, err, k) -> bool:
-    """Rebuild the (half) neighbour list and its reverse in the kernel's ``work_i``; False (and
+def refresh(x, p, cutoff, cap, off, idx, owner, xref, err, k) -> bool:
+    """Rebuild the (half) neighbour list and ``owner``, the first disc of each pair; False (and
     ``err`` set) if it overflowed."""
     most = build_csr(x, p[0], p[P_L], cutoff, cap, off, idx, xref, True)
     if most >= cap:
@@ -87,7 +95,7 @@ def refresh(x, p, cutoff, cap, off, idx, work_i, xref, err, k) -> bool:
         err[2] = most
         err[3] = cap
         return False
-    reverse_csr(off, idx, work_i[5], work_i[6])
+    owners(off, owner)
     return True
 
 
@@ -148,19 +156,16 @@ def refuse_step(vel, max_step, lo_x, hi_x, lo_y, hi_y, err, errval, k) -> bool:
     return True
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def verlet_steps(x, v, hist, vpred, n_steps, dt, p, cutoff, half_skin, max_overlap, max_step,
                  cap, off, idx, work_i, work_f, xref, worst, partner, err, errval) -> int:
     """``n_steps`` of velocity Verlet; ``hist[0]`` holds a(t) on entry and on exit.
 
-    One pass over the discs a step after the pair forces: disc i's acceleration from them
-    (kinwave.md.forces.disc_acceleration), the second half-kick of the step, v += dt/2 a(t+dt),
-    and the first half-kick and drift of the next (the same operations in the same order as three
-    passes; a disc found non-finite in it fails the step before); the last half-kick after the
-    loop."""
+    The second half-kick of a step, v += dt/2 a(t+dt), is done in the same pass over the discs as
+    the first half-kick and drift of the next step (the same operations in the same order: one pass
+    less over memory), and the last one after the loop; a disc found non-finite in that pass fails
+    the step before."""
     acc = hist[0]
-    slot, _, _, tbeg, tend, roff, rk, _ = work_i
-    fx, fy = work_f
     n = x.shape[0]
     length = p[P_L]
     hdt = 0.5 * dt
@@ -176,9 +181,6 @@ def verlet_steps(x, v, hist, vpred, n_steps, dt, p, cutoff, half_skin, max_overl
         n_bad = 0
         for i in numba.prange(n):
             if k > 0:
-                ax, ay = disc_acceleration(i, x, vpred, slot, tbeg, tend, roff, rk, fx, fy, p)
-                acc[i, 0] = ax
-                acc[i, 1] = ay
                 for c in range(2):
                     v[i, c] += hdt * acc[i, c]
                 n_bad += not_finite(x[i, 0] + x[i, 1] + v[i, 0] + v[i, 1])
@@ -202,21 +204,17 @@ def verlet_steps(x, v, hist, vpred, n_steps, dt, p, cutoff, half_skin, max_overl
         if refuse_step(v, max_step, lo_x, hi_x, lo_y, hi_y, err, errval, k):  # v: the drift velocity
             return k
         rebuild, mx, my = moved_too_far(e2, mx, my, sum_dx / n, sum_dy / n, half_skin)
-        most = pair_forces_at(x, vpred, p, cutoff, cap, off, idx, work_i, work_f, xref, worst,
-                              partner, err, k, max_overlap, rebuild)
-        if most < 0.0 and err[0] == ERR_NEIGHBOURS:
+        most = forces_at(x, vpred, p, cutoff, cap, off, idx, work_i, work_f, xref, acc, worst,
+                         partner, err, k, max_overlap, rebuild)
+        if most < 0.0:
             return k
         if most > max_overlap:
             guard(x, v, worst, partner, max_overlap, err, errval, k)
             return k
     n_bad = 0
     for i in numba.prange(n):
-        if n_steps > 0:
-            ax, ay = disc_acceleration(i, x, vpred, slot, tbeg, tend, roff, rk, fx, fy, p)
-            acc[i, 0] = ax
-            acc[i, 1] = ay
-            for c in range(2):
-                v[i, c] += hdt * acc[i, c]
+        for c in range(2):
+            v[i, c] += hdt * acc[i, c]
         n_bad += not_finite(x[i, 0] + x[i, 1] + v[i, 0] + v[i, 1])
     if n_bad > 0:
         guard(x, v, worst, partner, max_overlap, err, errval, n_steps - 1)
@@ -224,15 +222,11 @@ def verlet_steps(x, v, hist, vpred, n_steps, dt, p, cutoff, half_skin, max_overl
     return n_steps
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def gear5_steps(x, v, hist, vpred, acc, n_steps, dt, p, cutoff, half_skin, max_overlap, max_step,
                 cap, off, idx, work_i, work_f, xref, worst, partner, err, errval) -> int:
-    """``n_steps`` of the six-value Gear predictor-corrector; ``hist`` = (r2, r3, r4, r5). The
-    corrector's pass over the discs also finishes their accelerations
-    (kinwave.md.forces.disc_acceleration)."""
+    """``n_steps`` of the six-value Gear predictor-corrector; ``hist`` = (r2, r3, r4, r5)."""
     c0, c1, c2, c3, c4, c5 = 3.0 / 20.0, 251.0 / 360.0, 1.0, 11.0 / 18.0, 1.0 / 6.0, 1.0 / 60.0
-    slot, _, _, tbeg, tend, roff, rk, _ = work_i
-    fx, fy = work_f
     n = x.shape[0]
     length = p[P_L]
     h2 = 0.5 * dt * dt
@@ -272,15 +266,12 @@ def gear5_steps(x, v, hist, vpred, acc, n_steps, dt, p, cutoff, half_skin, max_o
         if refuse_step(vpred, max_step, lo_x, hi_x, lo_y, hi_y, err, errval, k):
             return k
         rebuild, mx, my = moved_too_far(e2, mx, my, sum_dx / n, sum_dy / n, half_skin)
-        most = pair_forces_at(x, vpred, p, cutoff, cap, off, idx, work_i, work_f, xref, worst,
-                              partner, err, k, max_overlap, rebuild)
-        if most < 0.0 and err[0] == ERR_NEIGHBOURS:
+        most = forces_at(x, vpred, p, cutoff, cap, off, idx, work_i, work_f, xref, acc, worst,
+                         partner, err, k, max_overlap, rebuild)
+        if most < 0.0:
             return k
         n_bad = 0
         for i in numba.prange(n):
-            ax, ay = disc_acceleration(i, x, vpred, slot, tbeg, tend, roff, rk, fx, fy, p)
-            acc[i, 0] = ax
-            acc[i, 1] = ay
             for c in range(2):
                 corr = h2 * acc[i, c] - hist[0, i, c]
                 x[i, c] += c0 * corr

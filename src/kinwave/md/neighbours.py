@@ -142,20 +142,11 @@ def build_csr(x: np.ndarray, width: float, length: float, cutoff: float, cap: in
 
 
 @numba.njit(cache=True)
-def reverse_csr(off: np.ndarray, idx: np.ndarray, roff: np.ndarray, rk: np.ndarray) -> None:
-    """The reverse of a half list: ``rk[roff[j]:roff[j + 1]]`` are the pairs k (indices into
-    ``idx``) naming j, i.e. the pairs (h, j), h < j, in increasing h (a counting sort by j)."""
-    n = off.shape[0] - 1
-    roff[:] = 0
-    for k in range(off[n]):
-        roff[idx[k] + 1] += 1
-    for j in range(n):
-        roff[j + 1] += roff[j]
-    fill = roff[:-1].copy()
-    for k in range(off[n]):
-        j = idx[k]
-        rk[fill[j]] = k
-        fill[j] += 1
+def owners(off: np.ndarray, owner: np.ndarray) -> None:
+    """``owner[k]`` = i for every pair k = ``off[i]`` .. ``off[i + 1] - 1`` of a compressed list."""
+    for i in range(off.shape[0] - 1):
+        for k in range(off[i], off[i + 1]):
+            owner[k] = i
 
 
 @numba.njit(cache=True)
