@@ -49,7 +49,6 @@ def test_chunked_kernel_gives_the_same_bits_on_any_number_of_chunks_and_threads(
     x, v, off, idx, p, serial, most = _serial(seed)
     n = len(x)
     assert most > 0
-    first = None
     for chunks in (2, 3, 7):
         for kernel, threads in ((accelerations_half_chunked, 1), (accelerations_half_threaded, 1),
                                 (accelerations_half_threaded, 2)):
@@ -61,12 +60,9 @@ def test_chunked_kernel_gives_the_same_bits_on_any_number_of_chunks_and_threads(
             finally:
                 numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
             assert not work_f[0].any()  # the sums are left at zero for the next call
-            if kernel is accelerations_half_threaded:
-                first = acc if first is None else first
-                np.testing.assert_array_equal(acc, first)  # one build: the same bits
-            # The serial kernel's operations in its order; builds may fuse multiply-adds
-            # differently (FASTMATH "contract"), so across builds: a few ulp of the largest force.
-            np.testing.assert_allclose(acc, serial, rtol=0, atol=1e-13 * np.abs(serial).max())
+            # The serial kernel's operations in its order, and no build fuses multiply-adds
+            # (kinwave.md.forces.FASTMATH): the same bits in every build.
+            np.testing.assert_array_equal(acc, serial)
 
 
 @pytest.mark.parametrize("seed", [0, 1])
@@ -87,8 +83,8 @@ def test_small_and_large_tube_paths_of_the_serial_kernel_give_the_same_bits(seed
                                                                             monkeypatch: pytest.MonkeyPatch) -> None:
     """The branch per pair (tubes below PREDICTABLE_BELOW discs) and the compaction (above) are two
     loops over the same sums in the same order. The compiled kernel has the threshold built in, so
-    both paths run as Python (calling the same compiled force law): they must give the same bits,
-    and the compiled kernel the same to round-off (the compiler may fuse multiply-adds)."""
+    both paths run as Python (calling the same compiled force law): they must give the same bits
+    as the compiled kernel (no build fuses multiply-adds, kinwave.md.forces.FASTMATH)."""
     from kinwave.md import forces
 
     x, v, off, idx, p, compiled, most = _serial(seed)
@@ -99,8 +95,4 @@ def test_small_and_large_tube_paths_of_the_serial_kernel_give_the_same_bits(seed
         acc = np.zeros((n, 2))
         work_i, work_f = half_work_arrays(off, n, 1, off[-1])
         assert forces.accelerations_half_csr.py_func(x, v, off, idx, work_i, work_f, p, acc) == most
-        np.testing.assert_allclose(acc, compiled, rtol=0, atol=1e-13 * np.abs(compiled).max())
-        if threshold == 0:
-            first = acc
-        else:
-            np.testing.assert_array_equal(acc, first)
+        np.testing.assert_array_equal(acc, compiled)

@@ -1,9 +1,9 @@
 """The threaded time loop (``run(..., threads=2)``, kinwave.md.parallel) and the compressed lists.
 
 Threads cannot change the numbers: each pair's force is computed once into a slot of its own, then
-one thread adds them up in the serial kernel's order with its operations. So the threaded loop
-gives the same bits on one thread and on two and resumes bit for bit; against the serial build it
-agrees to round-off (the two builds may fuse multiply-adds differently).
+one thread adds them up in the serial kernel's order with its operations, and no build fuses
+multiply-adds (kinwave.md.forces.FASTMATH). So the threaded loop gives the serial engine's bits on
+one thread and on two, and resumes bit for bit.
 """
 
 from __future__ import annotations
@@ -44,14 +44,6 @@ def _threaded_loop(state: md.State, tube: md.Tube, grains: md.Grains, n_steps: i
     return st
 
 
-# Threaded and serial runs do the same operations in the same order, but the two builds may fuse
-# multiply-adds differently (kinwave.md.forces.FASTMATH "contract"): forces agree to a few ulp, and
-# over 300 steps (15 ms, about two doublings of a deviation by chaos at the measured rate of
-# ~100/s, docs/md_speed_vs_error.md) positions to ~1e-14 cm. 1e-10 cm still catches a missing or
-# doubled contact, which moves a disc by ~dt^2 |a| ~ 1e-6 cm in one step.
-ROUND_OFF_CM = 1e-10
-
-
 @pytest.mark.parametrize("integrator", ["verlet", "gear5"])
 def test_threaded_loop_gives_the_same_bits_on_one_and_two_threads_and_the_serial_run(integrator: str) -> None:
     tube, grains, s = _flowing()
@@ -61,8 +53,9 @@ def test_threaded_loop_gives_the_same_bits_on_one_and_two_threads_and_the_serial
     np.testing.assert_array_equal(two.positions, one.positions)
     np.testing.assert_array_equal(two.velocities, one.velocities)
     np.testing.assert_array_equal(two.history, one.history)
-    np.testing.assert_allclose(two.positions, serial.final.positions, rtol=0, atol=ROUND_OFF_CM)
-    np.testing.assert_allclose(two.velocities, serial.final.velocities, rtol=0, atol=ROUND_OFF_CM / 15e-3)
+    np.testing.assert_array_equal(two.positions, serial.final.positions)
+    np.testing.assert_array_equal(two.velocities, serial.final.velocities)
+    np.testing.assert_array_equal(two.history, serial.final.history)
 
 
 @pytest.mark.parametrize("integrator", ["verlet", "gear5"])
@@ -72,7 +65,7 @@ def test_threaded_run_agrees_with_serial_and_resumes_bit_for_bit(integrator: str
     serial = md.run(s, tube, grains, dt=DT, n_steps=400, sample_every=100, integrator=integrator)
     whole = md.run(s, tube, grains, dt=DT, n_steps=400, sample_every=100, integrator=integrator,
                    threads=threads)
-    np.testing.assert_allclose(whole.positions, serial.positions, rtol=0, atol=ROUND_OFF_CM)
+    np.testing.assert_array_equal(whole.positions, serial.positions)
     half = md.run(s, tube, grains, dt=DT, n_steps=200, sample_every=100, integrator=integrator,
                   threads=threads)
     rest = md.run(half.final, tube, grains, dt=DT, n_steps=200, sample_every=100,
