@@ -39,6 +39,12 @@ def test_bad_engine_is_refused() -> None:
         bench.main(["--engines", "gromacs"])
 
 
+def test_bad_baseline_variant_is_refused_before_any_worktree(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit):
+        bench.main(["--baseline", "ee5e1b2+fast"])
+    assert "REV+nocontract" in capsys.readouterr().err
+
+
 def test_missing_lammps_is_reported_not_hidden(capsys: pytest.CaptureFixture[str],
                                                monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("KINWAVE_LMP", "/nonexistent/lmp")

@@ -126,8 +126,6 @@ class Baseline:
     def __init__(self, spec: str, scratch: Path) -> None:
         self.spec = spec
         rev, _, variant = spec.partition("+")
-        if variant not in ("", "nocontract"):
-            raise ValueError(f"--baseline: {spec!r}: the variant after '+' must be 'nocontract'")
         repo = Path(__file__).resolve().parents[3]
         self.tree = scratch / spec
         subprocess.run(["git", "-C", str(repo), "worktree", "add", "--detach", str(self.tree), rev],
@@ -208,6 +206,9 @@ def _parse(argv: list[str]) -> argparse.Namespace:
     args.engines = [e for e in args.engines.split(",") if e]
     args.threads = [int(t) for t in args.threads.split(",") if t]
     args.baseline = [b for b in args.baseline.split(",") if b]
+    for spec in args.baseline:
+        if spec.partition("+")[2] not in ("", "nocontract"):
+            p.error(f"--baseline: {spec!r}: allowed REV or REV+nocontract")
     bad = [e for e in args.engines if e not in ENGINES]
     if bad:
         p.error(f"--engines: unknown {bad}; allowed {ENGINES}")
