@@ -43,20 +43,24 @@ def force_params(width: float, length: float, gravity: float, radius: float, mas
 
 
 # Floating-point licences for the force kernels: reciprocal instead of division, no signed zeros.
-# No fused multiply-add ("contract"): LLVM fuses only where the CPU has FMA, so the same source
-# would give other bits on an x86-64-v2 CPU than on one with FMA (docs/reproducibility.md). No
-# reassociation (it could reorder a disc's sum over its neighbours, and the sum must not depend on
-# which non-contacts the list holds) and no "no NaN / no inf" (the blow-up guard tests for them).
-# The compiled code is deterministic: a resumed run repeats an uninterrupted one bit for bit, and
-# every x86-64 CPU gives the same bits.
+# No fused multiply-add ("contract"): LLVM fuses only where the CPU has FMA, and where it fuses
+# depends on the code around an expression, so the same source would give other bits on an
+# x86-64-v2 CPU than on one with FMA (docs/reproducibility.md), and in the serial and threaded builds
+# of one loop. No reassociation (it could reorder a disc's sum over its neighbours, and the sum must
+# not depend on which non-contacts the list holds) and no "no NaN / no inf" (the blow-up guard tests
+# for them). The compiled code is deterministic: a resumed run repeats an uninterrupted one bit for
+# bit, on any number of threads and on every x86-64 CPU.
 FASTMATH = {"arcp", "nsz"}
+# numpy's error model for the kernels: a float division by zero gives inf or NaN (which the guard
+# catches) instead of a test and a branch before every division for Python's ZeroDivisionError.
+KERNEL = {"cache": True, "fastmath": FASTMATH, "error_model": "numpy"}
 
 # Below this many discs the serial kernel tests each listed pair with a branch instead of
 # compacting the contacts first (kinwave.md.forces.accelerations_half_csr; the same bits either way).
 PREDICTABLE_BELOW = 2000
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(**KERNEL)
 def pair_force(dx: float, dy: float, dvx: float, dvy: float, delta: float, r: float,
                k_n: float, gamma_n: float, gamma_s: float, m_e: float) -> tuple[float, float]:
     """Eqs. (1a)-(1b): the force on i from j, given r = R_i - R_j = (dx, dy) of length ``r``,
@@ -71,7 +75,7 @@ def pair_force(dx: float, dy: float, dvx: float, dvy: float, delta: float, r: fl
     return fn * nx + fs * ny, fn * ny - fs * nx
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(**KERNEL)
 def contact(dx: float, dy: float, dvx: float, dvy: float, length: float, d: float, k_n: float,
             gamma_n: float, gamma_s: float, m_e: float) -> tuple[float, float, float]:
     """The force of Eqs. (1a)-(1b) between two discs at separation (dx, dy) (periodic in y) and
@@ -88,7 +92,7 @@ def contact(dx: float, dy: float, dvx: float, dvy: float, length: float, d: floa
     return px, py, delta
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(**KERNEL)
 def wall_forces(xi: float, vxi: float, vyi: float, a: float, width: float, k_n: float,
                 gamma_n: float, gamma_s: float, m: float) -> tuple[float, float, float, int]:
     """The walls on a disc at x = ``xi``: a disc of infinite radius and mass (m_e = m), r given as
@@ -114,7 +118,7 @@ def wall_forces(xi: float, vxi: float, vyi: float, a: float, width: float, k_n: 
     return fx, fy, worst, which
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(**KERNEL)
 def accelerations_csr(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: np.ndarray, p: np.ndarray,
                       acc: np.ndarray, worst: np.ndarray, partner: np.ndarray) -> None:
     """Accelerations (N, 2) from Eqs. (1a)-(1b), walls and gravity -g along y, written into ``acc``,
@@ -158,7 +162,7 @@ def accelerations_csr(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: np.nda
         partner[i] = wj
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(**KERNEL)
 def compact_touching(x: np.ndarray, owner: np.ndarray, idx: np.ndarray, lo: int, hi: int,
                      length: float, d2: float, touch_i: np.ndarray, touch_j: np.ndarray) -> int:
     """Pass (1) of the half-list kernels: the pairs k = ``lo`` .. ``hi - 1`` of the list whose centres
@@ -177,7 +181,7 @@ def compact_touching(x: np.ndarray, owner: np.ndarray, idx: np.ndarray, lo: int,
     return t
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(**KERNEL)
 def finish_discs(lo: int, hi: int, x: np.ndarray, v: np.ndarray, sums: np.ndarray, p: np.ndarray,
                  acc: np.ndarray) -> float:
     """The last pass of the half-list kernels for discs ``lo`` .. ``hi - 1``: the walls, the pair
@@ -205,7 +209,7 @@ def add_pair(sums: np.ndarray, i: int, j: int, px: float, py: float) -> None:
     sums[j, 3] -= py
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(**KERNEL)
 def contact_forces(lo: int, hi: int, x: np.ndarray, v: np.ndarray, touch_i: np.ndarray,
                    touch_j: np.ndarray, p: np.ndarray, pair_force: np.ndarray) -> None:
     """Pass (2) of the chunked kernel for contacts ``lo`` .. ``hi - 1``: Eqs. (1a)-(1b) on
@@ -222,7 +226,7 @@ def contact_forces(lo: int, hi: int, x: np.ndarray, v: np.ndarray, touch_i: np.n
         pair_force[t, 2] = delta
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(**KERNEL)
 def accelerations_half_csr(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: np.ndarray,
                            work_i: tuple, work_f: tuple, p: np.ndarray, acc: np.ndarray) -> float:
     """The serial engine's kernel: accelerations (N, 2) from Eqs. (1a)-(1b), walls and gravity into
@@ -278,7 +282,7 @@ def accelerations_half_csr(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: n
     return max(most, finish_discs(0, n, x, v, sums, p, acc))
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(**KERNEL)
 def accelerations_half_chunked(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: np.ndarray,
                                work_i: tuple, work_f: tuple, p: np.ndarray, acc: np.ndarray) -> float:
     """:func:`accelerations_half_csr` in chunks that threads can share (kinwave.md.parallel
@@ -312,7 +316,7 @@ def accelerations_half_chunked(x: np.ndarray, v: np.ndarray, off: np.ndarray, id
     return most
 
 
-@numba.njit(cache=True, fastmath=FASTMATH)
+@numba.njit(**KERNEL)
 def overlaps_half_csr(x: np.ndarray, off: np.ndarray, idx: np.ndarray, p: np.ndarray,
                       worst: np.ndarray, partner: np.ndarray) -> None:
     """For the blow-up guard's report: ``worst[i]``, the largest overlap of disc i (0 if none),

@@ -27,7 +27,9 @@ The check adds four extrema to the loop over discs and changes no operation of t
 they return the index of the step that failed, i.e. the number of steps
 completed before it. The state left behind is for the report only (Verlet finds a non-finite value
 in the pass that also starts the next step; the engine raises and discards it). The loops over discs are ``numba.prange``: a plain
-``range`` in the serial build, threads in kinwave.md.parallel's build.
+``range`` in the serial build, threads in kinwave.md.parallel's build. They and the force kernels use
+numba's numpy error model: a float division has no zero test in front of it (a zero divisor gives
+inf or NaN, which the guard reports).
 """
 
 from __future__ import annotations
@@ -154,7 +156,7 @@ def refuse_step(vel, max_step, lo_x, hi_x, lo_y, hi_y, err, errval, k) -> bool:
     return True
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def verlet_steps(x, v, hist, vpred, n_steps, dt, p, cutoff, half_skin, max_overlap, max_step,
                  cap, off, idx, work_i, work_f, xref, worst, partner, err, errval) -> int:
     """``n_steps`` of velocity Verlet; ``hist[0]`` holds a(t) on entry and on exit.
@@ -220,7 +222,7 @@ def verlet_steps(x, v, hist, vpred, n_steps, dt, p, cutoff, half_skin, max_overl
     return n_steps
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def gear5_steps(x, v, hist, vpred, acc, n_steps, dt, p, cutoff, half_skin, max_overlap, max_step,
                 cap, off, idx, work_i, work_f, xref, worst, partner, err, errval) -> int:
     """``n_steps`` of the six-value Gear predictor-corrector; ``hist`` = (r2, r3, r4, r5)."""

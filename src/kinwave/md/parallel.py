@@ -38,14 +38,15 @@ def _rebound(dispatcher: numba.core.registry.CPUDispatcher, **names: object) -> 
     return types.FunctionType(f.__code__, scope, f.__name__, f.__defaults__, f.__closure__)
 
 
-accelerations_half_threaded = numba.njit(parallel=True, fastmath=FASTMATH)(accelerations_half_chunked.py_func)
+accelerations_half_threaded = numba.njit(parallel=True, fastmath=FASTMATH, error_model="numpy")(
+    accelerations_half_chunked.py_func)
 _neighbour_forces = numba.njit(_rebound(integrators.neighbour_forces,
                                         accelerations_half_csr=accelerations_half_threaded))
 _forces_at = numba.njit(_rebound(integrators.forces_at, neighbour_forces=_neighbour_forces))
 # (``wrap_y`` not inlined by numba here: its inline="always" IR, shared with the serial loops, met a
 # parfor transform that gave wrong numbers for the second loop compiled; LLVM still inlines it.)
 _wrap_y = numba.njit(wrap_y.py_func)
-verlet_steps = numba.njit(parallel=True)(_rebound(integrators.verlet_steps, forces_at=_forces_at,
+verlet_steps = numba.njit(parallel=True, error_model="numpy")(_rebound(integrators.verlet_steps, forces_at=_forces_at,
                                                   wrap_y=_wrap_y))
-gear5_steps = numba.njit(parallel=True)(_rebound(integrators.gear5_steps, forces_at=_forces_at,
+gear5_steps = numba.njit(parallel=True, error_model="numpy")(_rebound(integrators.gear5_steps, forces_at=_forces_at,
                                                  wrap_y=_wrap_y))
