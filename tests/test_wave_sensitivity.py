@@ -14,16 +14,19 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from stage_config import stage_config
 
+from kinwave import md
 from kinwave.io import catalog
+from kinwave.md import collision
 from kinwave.md.scene import Scene
-from kinwave.studies.wave_sensitivity import densest_track, study
+from kinwave.studies.wave_sensitivity import densest_track, study, variant_grains, variant_scene
 
 ROOT = Path(__file__).resolve().parents[1]
 
 # Tiny scene: rho0 = 10 only (N = 150), the two extreme masses, 2 seeds x 1.6 s, steady state
 # detection and blocks shrunk to fit the 1.6 s record.
 TINY = ["rho0s=[10.0]", "seeds=[0,1]", "md.duration=1.6", "~variants.baseline", "~variants.gear5",
-        "~variants.mass_half", "~variants.mass_double",
+        "~variants.mass_half", "~variants.mass_double", "~variants.gear5_c0_3_16", "~variants.gamma_half",
+        "~variants.damping_on_m", "~variants.wall_mass_half", "~variants.wall_mass_double", "~variants.dt_1e-4",
         "steady.min_remaining=0.8", "steady.probe=0.1", "steady.step=0.1", "waves.n_blocks=2",
         "waves.max_lag=0.1", "transient_windows=[[0.0,0.5],[0.5,1.0]]", "slope.min_samples=10"]
 
@@ -104,3 +107,48 @@ def test_study_refuses_a_density_the_paper_gives_no_velocity_for():
     cfg = stage_config("wave_sensitivity", ["rho0s=[10.0,12.0]"])
     with pytest.raises(ValueError, match=r"no U at rho0 = \['12.0'\]"):
         study(Scene.from_config(cfg.md), cfg, cfg.paper.waves.wave_velocity.value)
+
+
+def test_a_variant_that_names_nothing_is_the_baseline_scene():
+    scene = Scene.from_config(stage_config("wave_sensitivity").md)
+    assert variant_scene(scene, {"mass_factor": 1.0, "integrator": "verlet"}) == scene
+    half = variant_scene(scene, {"mass_factor": 1.0, "integrator": "verlet", "gamma_factor": 0.5, "dt": 1e-4,
+                                 "gear_c0": 3 / 16, "pair_mass": 1.0, "wall_mass": 2.0})
+    g = half.grains
+    assert (g.gamma_n, g.gamma_s) == (0.5 * scene.grains.gamma_n, 0.5 * scene.grains.gamma_s)
+    assert (g.pair_mass, g.wall_mass, g.mass, half.dt, half.gear_c0) == (1.0, 2.0, scene.grains.mass, 1e-4, 3 / 16)
+
+
+@pytest.mark.parametrize("reading, wall", [({"gamma_factor": 0.5}, False), ({"pair_mass": 1.0}, False),
+                                           ({"wall_mass": 0.5}, True), ({"wall_mass": 2.0}, True)],
+                         ids=["gamma/2", "damping on m", "wall m/2", "wall 2m"])
+def test_each_reading_of_the_damping_reaches_the_force_kernel(reading, wall):
+    """The engine's head-on contact under a reading agrees with the damped contact ODE of the same
+    reading (tolerance 2 gamma_n dt, as tests/test_md_physics.py: the damping switches on and off
+    inside a step) and differs from the paper's reading by more than that: the reading is not lost
+    between the config and the kernel. 100 cm/s: the flow's impact speeds."""
+    base = md.Grains()
+    grains = variant_grains(base, {"mass_factor": 1.0, **reading})
+    dt = collision.hertz_contact_time(grains, 100.0, wall) / 1000
+    ode = collision.contact_ode(grains, 100.0, wall)
+    eng = collision.head_on(grains, 100.0, wall=wall, dt=dt)
+    tol = 2 * grains.gamma_n * dt
+    assert eng.restitution == pytest.approx(ode.restitution, abs=tol)
+    assert abs(ode.restitution - collision.contact_ode(base, 100.0, wall).restitution) > 10 * tol
+
+
+def test_gear_c0_is_used_by_the_gear_loop():
+    """c0 = 3/16 and 3/20 are both consistent correctors: the contact agrees with the ODE either way
+    (tolerance as above), yet the two trajectories differ (the coefficient reaches the loop)."""
+    grains = md.Grains()
+    dt = collision.hertz_contact_time(grains, 100.0) / 1000
+    tube = md.Tube(width=4.0, length=4.0, gravity=0.0)
+    a = grains.radius
+    start = md.State(np.array([[1.9, 2.0], [1.9 + 2 * a, 2.0]]), np.array([[50.0, 0.0], [-50.0, 0.0]]))
+    ends = [md.run(start, tube, grains, dt=dt, n_steps=2000, integrator="gear5", gear_c0=c0).final.velocities
+            for c0 in (3 / 20, 3 / 16)]
+    assert not np.array_equal(ends[0], ends[1])
+    ode = collision.contact_ode(grains, 100.0)
+    assert ends[1][1, 0] - ends[1][0, 0] == pytest.approx(ode.restitution * 100.0, abs=100.0 * 2 * grains.gamma_n * dt)
+    with pytest.raises(ValueError, match="gear_c0"):
+        md.run(start, tube, grains, dt=dt, n_steps=1, integrator="gear5", gear_c0=1.5)

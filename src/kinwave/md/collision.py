@@ -50,10 +50,12 @@ class Contact:
 
 
 def contact_ode(grains: Grains, speed: float, wall: bool = False, rtol: float = 1e-12) -> Contact:
-    """The damped 1D contact delta'' = -(k_n/m_e) delta^{3/2} - gamma_n delta', delta(0) = 0,
-    delta'(0) = v, integrated until delta = 0 again (scipy DOP853)."""
-    k_over_m = grains.k_n / effective_mass(grains, wall)
-    g = grains.gamma_n
+    """The damped 1D contact delta'' = -(k_n/m_e) delta^{3/2} - gamma_n (m_d/m_e) delta', delta(0) = 0,
+    delta'(0) = v, integrated until delta = 0 again (scipy DOP853); m_d = m_e (= 1) in the paper's
+    law, ``grains.pair_mass`` / ``grains.wall_mass`` x m in the readings the sensitivity study tests."""
+    m_e = effective_mass(grains, wall)
+    k_over_m = grains.k_n / m_e
+    g = grains.gamma_n * ((grains.wall_mass if wall else grains.pair_mass) * grains.mass / m_e)
 
     def rhs(_t, y):
         return [y[1], -k_over_m * max(y[0], 0.0) ** 1.5 - g * y[1]]

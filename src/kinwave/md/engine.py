@@ -70,7 +70,7 @@ def _workspace(state: State, tube: Tube, grains: Grains, skin: float, max_overla
     work_i, work_f = half_work_arrays(off, n, threads, n * cap)
     ws = _Workspace(
         p=force_params(tube.width, tube.length, tube.gravity, a, grains.mass,
-                       grains.k_n, grains.gamma_n, grains.gamma_s),
+                       grains.k_n, grains.gamma_n, grains.gamma_s, grains.pair_mass, grains.wall_mass),
         cutoff=2.0 * a + skin, half_skin=0.5 * skin, max_overlap=max_overlap * a, max_step=max_step * a,
         threaded=threads > 1, cap=cap, off=off,
         idx=np.empty(n * cap, dtype=np.int64),  # untouched pages of np.empty cost no memory
@@ -152,7 +152,8 @@ def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
         skin: float | None = None, max_overlap: float = 0.9, max_step: float = MAX_STEP_RADII,
         on_sample: Callable[[State], None] | None = None, keep: bool = True,
         include_start: bool = True, threads: int = 1,
-        on_checkpoint: Callable[[State], None] | None = None, checkpoint_every: int = 1) -> Trajectory:
+        on_checkpoint: Callable[[State], None] | None = None, checkpoint_every: int = 1,
+        gear_c0: float = _int.GEAR5_C0) -> Trajectory:
     """Advance ``state`` by ``n_steps`` steps of ``dt`` with ``integrator`` ("verlet" or "gear5").
 
     Samples are taken at every step that is a multiple of ``sample_every``, the start included if
@@ -168,7 +169,8 @@ def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
     memory before they are allocated. ``state`` is not modified; the end state is
     ``Trajectory.final``.
     ``threads`` > 1 runs the time loop on that many threads (kinwave.md.parallel, for large N:
-    the same numbers to the last bit).
+    the same numbers to the last bit). ``gear_c0``: Gear-5's corrector coefficient of the position
+    (kinwave.md.integrators).
     """
     validate(tube, grains)
     validate_dt(dt)
@@ -182,6 +184,8 @@ def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
         raise ValueError(f"checkpoint_every must be an integer >= 1, got {checkpoint_every!r}")
     if not (0 < max_overlap < 1):
         raise ValueError(f"max_overlap must be in (0, 1) (a fraction of the radius), got {max_overlap!r}")
+    if not (math.isfinite(gear_c0) and 0 < gear_c0 < 1):
+        raise ValueError(f"gear_c0 must be in (0, 1), got {gear_c0!r}")
     if not (0 < max_step <= 2):
         raise ValueError(f"max_step must be in (0, 2] (radii a step), got {max_step!r}")
     if not (isinstance(threads, (int, np.integer)) and 1 <= threads <= numba.config.NUMBA_NUM_THREADS):
@@ -233,7 +237,7 @@ def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
         numba.set_num_threads(threads)
         while st.step < end:
             chunk = min(end - st.step, *(k - st.step % k for k in stops))
-            done = _advance(st, integrator, chunk, dt, ws)
+            done = _advance(st, integrator, chunk, dt, ws, gear_c0)
             st.step += done
             st.time = origin + st.step * dt
             if bar is not None:
@@ -252,7 +256,8 @@ def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
     return Trajectory(times=times, steps=steps, positions=pos, velocities=vel, final=st)
 
 
-def _advance(st: State, integrator: str, n_steps: int, dt: float, ws: _Workspace) -> int:
+def _advance(st: State, integrator: str, n_steps: int, dt: float, ws: _Workspace,
+             gear_c0: float = _int.GEAR5_C0) -> int:
     args = (n_steps, dt, ws.p, ws.cutoff, ws.half_skin, ws.max_overlap, ws.max_step, ws.cap, ws.off, ws.idx,
             ws.work_i, ws.work_f, ws.xref, ws.worst, ws.partner, ws.err, ws.errval)
     loops = _int
@@ -260,7 +265,7 @@ def _advance(st: State, integrator: str, n_steps: int, dt: float, ws: _Workspace
         from kinwave.md import parallel as loops  # compiles the threaded loops on first use
     if integrator == "verlet":
         return int(loops.verlet_steps(st.positions, st.velocities, st.history, ws.vpred, *args))
-    return int(loops.gear5_steps(st.positions, st.velocities, st.history, ws.vpred, ws.acc, *args))
+    return int(loops.gear5_steps(st.positions, st.velocities, st.history, ws.vpred, ws.acc, gear_c0, *args))
 
 
 def steps_for(duration: float, dt: float) -> int:

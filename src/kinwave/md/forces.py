@@ -11,7 +11,7 @@ Nothing is clipped (the paper's law lets the damped normal force turn attractive
 discs part), and there is no rotation or Coulomb limit (the paper's law has neither).
 
 The parameter vector ``p`` of every kernel holds, at the indices below, W, L, g, a, m, k_n, gamma_n,
-gamma_s. The kernels take compressed (CSR) neighbour lists (kinwave.md.neighbours).
+gamma_s and m_e / m of a disc-disc (1/2) and a disc-wall contact (1). The kernels take compressed (CSR) neighbour lists (kinwave.md.neighbours).
 :func:`accelerations_half_csr`, the engine's, takes a half list, computes each pair once and returns
 only the largest overlap of all (:func:`overlaps_half_csr` finds the discs for the blow-up guard's
 report); :func:`accelerations_half_chunked` is the same sums cut in chunks for the threaded engine
@@ -33,13 +33,16 @@ import numpy as np
 from kinwave import numba_cache  # noqa: F401  (sets NUMBA_CACHE_DIR before numba loads)
 from kinwave.md.neighbours import min_image, owners, padded_to_csr
 
-P_W, P_L, P_G, P_A, P_M, P_KN, P_GN, P_GS = 0, 1, 2, 3, 4, 5, 6, 7
+P_W, P_L, P_G, P_A, P_M, P_KN, P_GN, P_GS, P_MEP, P_MEW = 0, 1, 2, 3, 4, 5, 6, 7, 8, 9
 
 
 def force_params(width: float, length: float, gravity: float, radius: float, mass: float,
-                 k_n: float, gamma_n: float, gamma_s: float) -> np.ndarray:
-    """The parameter vector ``p`` in kernel order."""
-    return np.array([width, length, gravity, radius, mass, k_n, gamma_n, gamma_s], dtype=np.float64)
+                 k_n: float, gamma_n: float, gamma_s: float, pair_mass: float = 0.5,
+                 wall_mass: float = 1.0) -> np.ndarray:
+    """The parameter vector ``p`` in kernel order (``pair_mass``, ``wall_mass``: m_e / m of a
+    disc-disc and a disc-wall contact, kinwave.md.params.Grains)."""
+    return np.array([width, length, gravity, radius, mass, k_n, gamma_n, gamma_s, pair_mass, wall_mass],
+                    dtype=np.float64)
 
 
 # Floating-point licences for the force kernels: fused multiply-add, reciprocal instead of
@@ -125,7 +128,8 @@ def accelerations_csr(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: np.nda
     W, L, g, a, m = p[P_W], p[P_L], p[P_G], p[P_A], p[P_M]
     kn, gn, gs = p[P_KN], p[P_GN], p[P_GS]
     d = 2.0 * a
-    me = 0.5 * m  # m_i m_j / (m_i + m_j) for equal masses
+    me = p[P_MEP] * m  # m_i m_j / (m_i + m_j) = m / 2 for equal masses
+    mw = p[P_MEW] * m  # m for a wall of infinite mass
     for i in range(x.shape[0]):
         xi, yi = x[i, 0], x[i, 1]
         vxi, vyi = v[i, 0], v[i, 1]
@@ -144,7 +148,7 @@ def accelerations_csr(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: np.nda
             if delta > wmax:
                 wmax = delta
                 wj = j
-        px, py, dw, which = wall_forces(xi, vxi, vyi, a, W, kn, gn, gs, m)
+        px, py, dw, which = wall_forces(xi, vxi, vyi, a, W, kn, gn, gs, mw)
         fx += px
         fy += py
         if dw > wmax:
@@ -182,9 +186,10 @@ def finish_discs(lo: int, hi: int, x: np.ndarray, v: np.ndarray, sums: np.ndarra
     sums and gravity into ``acc``, ``sums`` set back to zero; returns the largest wall overlap."""
     W, g, a, m = p[P_W], p[P_G], p[P_A], p[P_M]
     kn, gn, gs = p[P_KN], p[P_GN], p[P_GS]
+    mw = p[P_MEW] * m
     most = 0.0
     for i in range(lo, hi):
-        px, py, dw, _ = wall_forces(x[i, 0], v[i, 0], v[i, 1], a, W, kn, gn, gs, m)
+        px, py, dw, _ = wall_forces(x[i, 0], v[i, 0], v[i, 1], a, W, kn, gn, gs, mw)
         most = max(most, dw)
         acc[i, 0] = (sums[i, 2] + (sums[i, 0] + px)) / m
         acc[i, 1] = (sums[i, 3] + (sums[i, 1] + py)) / m - g
@@ -208,7 +213,7 @@ def contact_forces(lo: int, hi: int, x: np.ndarray, v: np.ndarray, touch_i: np.n
                    touch_j: np.ndarray, p: np.ndarray, pair_force: np.ndarray) -> None:
     """Pass (2) of the chunked kernel for contacts ``lo`` .. ``hi - 1``: Eqs. (1a)-(1b) on
     ``touch_i[t]`` from ``touch_j[t]`` and their overlap into ``pair_force[t]``."""
-    L, d, me = p[P_L], 2.0 * p[P_A], 0.5 * p[P_M]
+    L, d, me = p[P_L], 2.0 * p[P_A], p[P_MEP] * p[P_M]
     kn, gn, gs = p[P_KN], p[P_GN], p[P_GS]
     for t in range(lo, hi):
         i = touch_i[t]
@@ -251,7 +256,7 @@ def accelerations_half_csr(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: n
     owner, touch_i, touch_j, _ = work_i
     sums = work_f[0]
     n = x.shape[0]
-    L, d, me = p[P_L], 2.0 * p[P_A], 0.5 * p[P_M]
+    L, d, me = p[P_L], 2.0 * p[P_A], p[P_MEP] * p[P_M]
     kn, gn, gs = p[P_KN], p[P_GN], p[P_GS]
     most = 0.0
     if n < PREDICTABLE_BELOW:  # the branch predictor learns a small tube's contacts: skip branches

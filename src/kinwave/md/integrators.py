@@ -13,7 +13,8 @@ and velocity, and the corrector r_k += c_k [dt^2/2 a - r_2^pred] with Gear's coe
 second-order equations whose force depends on the velocity, c = (3/20, 251/360, 1, 11/18, 1/6, 1/60)
 (C. W. Gear, Numerical Initial Value Problems in Ordinary Differential Equations, 1971; Allen &
 Tildesley, Computer Simulation of Liquids, 1987, appendix E: c_0 = 3/16 is for forces of the position
-alone, 3/20 for forces that also depend on the velocity).
+alone, 3/20 for forces that also depend on the velocity). c_0 is an argument of the loop
+(``GEAR5_C0`` by default), so that the sensitivity study can run the other reading.
 
 Both kernels stop at the first step where a value is not finite, an overlap exceeds
 ``max_overlap``, two discs may close in by more than ``max_step`` in one step or the neighbour list
@@ -41,6 +42,7 @@ from kinwave.md.forces import P_L, accelerations_half_csr, overlaps_half_csr
 from kinwave.md.neighbours import build_csr, mean_displacement, min_image, moved_too_far, owners, wrap_y
 
 INTEGRATORS = ("verlet", "gear5")
+GEAR5_C0 = 3.0 / 20.0  # Gear's c_0 for velocity-dependent forces (3/16 would be for forces of x alone)
 
 ERR_NONFINITE, ERR_OVERLAP, ERR_NEIGHBOURS, ERR_STEP = 1, 2, 3, 4  # err[0]; 0 while all is well
 
@@ -221,10 +223,11 @@ def verlet_steps(x, v, hist, vpred, n_steps, dt, p, cutoff, half_skin, max_overl
 
 
 @numba.njit(cache=True)
-def gear5_steps(x, v, hist, vpred, acc, n_steps, dt, p, cutoff, half_skin, max_overlap, max_step,
+def gear5_steps(x, v, hist, vpred, acc, c0, n_steps, dt, p, cutoff, half_skin, max_overlap, max_step,
                 cap, off, idx, work_i, work_f, xref, worst, partner, err, errval) -> int:
-    """``n_steps`` of the six-value Gear predictor-corrector; ``hist`` = (r2, r3, r4, r5)."""
-    c0, c1, c2, c3, c4, c5 = 3.0 / 20.0, 251.0 / 360.0, 1.0, 11.0 / 18.0, 1.0 / 6.0, 1.0 / 60.0
+    """``n_steps`` of the six-value Gear predictor-corrector with corrector coefficient ``c0`` of
+    the position; ``hist`` = (r2, r3, r4, r5)."""
+    c1, c2, c3, c4, c5 = 251.0 / 360.0, 1.0, 11.0 / 18.0, 1.0 / 6.0, 1.0 / 60.0
     n = x.shape[0]
     length = p[P_L]
     h2 = 0.5 * dt * dt

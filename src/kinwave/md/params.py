@@ -26,13 +26,18 @@ class Tube:
 
 @dataclass(frozen=True)
 class Grains:
-    """Mono-disperse discs: radius a, mass m, Eq. (1a) k_n, gamma_n and Eq. (1b) gamma_s."""
+    """Mono-disperse discs: radius a, mass m, Eq. (1a) k_n, gamma_n and Eq. (1b) gamma_s; the
+    effective mass m_e of the damping in units of m, disc-disc (``pair_mass``: m_i m_j / (m_i + m_j)
+    = 1/2 for equal discs) and disc-wall (``wall_mass``: 1, the wall's mass infinite), as the paper
+    states them; other values are readings of Eqs. (1a)-(1b) the sensitivity study tests."""
 
     radius: float = 0.1
     mass: float = math.pi * 0.1**2
     k_n: float = 1.0e6
     gamma_n: float = 5.0e2
     gamma_s: float = 5.0e2
+    pair_mass: float = 0.5
+    wall_mass: float = 1.0
 
 
 def _number(value: object) -> bool:
@@ -57,6 +62,8 @@ def validate(tube: Tube, grains: Grains) -> None:
     _positive("grains.k_n", grains.k_n)
     _non_negative("grains.gamma_n", grains.gamma_n)
     _non_negative("grains.gamma_s", grains.gamma_s)
+    _positive("grains.pair_mass", grains.pair_mass)
+    _positive("grains.wall_mass", grains.wall_mass)
     _positive("tube.width", tube.width)
     _positive("tube.length", tube.length)
     _non_negative("tube.gravity", tube.gravity)

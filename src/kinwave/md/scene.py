@@ -18,6 +18,7 @@ import numpy as np
 
 from kinwave.md.engine import run, steps_for, steps_per
 from kinwave.md.init import initial_state, n_particles
+from kinwave.md.integrators import GEAR5_C0
 from kinwave.md.params import Grains, Tube
 from kinwave.md.state import State, Trajectory
 
@@ -35,6 +36,7 @@ class Scene:
     jitter: float
     skin: float
     max_overlap: float
+    gear_c0: float = GEAR5_C0    # Gear-5's corrector coefficient of the position (kinwave.md.integrators)
 
     @classmethod
     def from_config(cls, conf: Mapping[str, Any]) -> Scene:
@@ -73,4 +75,4 @@ class Scene:
         state = self.initial_state(rho0, seed)
         return run(state, self.tube, self.grains, dt=self.dt, n_steps=steps_for(self.duration, self.dt),
                    integrator=integrator, sample_every=steps_per(self.frame_interval, self.dt, "sample_interval"),
-                   skin=self.skin, max_overlap=self.max_overlap, progress=progress)
+                   skin=self.skin, max_overlap=self.max_overlap, progress=progress, gear_c0=self.gear_c0)

@@ -14,10 +14,14 @@ def _pm(value: float, err: float, digits: int = 1) -> str:
     return f"{value:.{digits}f} ± {err:.{digits}f}"
 
 
+def _yes(flag: bool) -> str:
+    return "yes" if flag else "no"
+
+
 def markdown(result: dict[str, Any]) -> str:
     """The study as a markdown table: one row per (variant, rho0), the paper's U beside it."""
     lines = [
-        "# Wave velocity: sensitivity to mass, integrator, window and method",
+        "# Wave velocity: sensitivity to mass, readings of the model, integrator, window and method",
         "",
         "Lab frame, y up, flow downward; cm s^-1. U: correlation-peak tracking in the steady state "
         "(kinwave.analysis.waves); U_densest: following the densest region (kinwave.studies.wave_sensitivity.densest_track); "
@@ -35,13 +39,29 @@ def markdown(result: dict[str, Any]) -> str:
                          f"| {_pm(p['v_mean'], p['v_mean_err'])} | {_pm(p['slope'], p['slope_err'])} "
                          f"| {p['kinetic_z']:.1f} | {pu:g} ± {pe:g} | {p['U'] / pu:.2f} |")
     keys = list(next(iter(result["paper_scale"].values()))["ratios"])
-    lines += ["", "## Is the paper's U a common multiple of ours? s = U_paper / U", "",
-              "| variant | " + " | ".join(f"s({k})" for k in keys) + " | z (same s at both) |",
-              "|---|" + "---|" * (len(keys) + 1)]
+    lines += ["", "## Is the paper's U a uniform multiple of ours, with its zero? s = U_paper / U", "",
+              "s per density; the fit U_paper = s U over all of them, its error scaled by sqrt(chi2/dof) "
+              "where chi2/dof > 1; the largest residual |U_paper - s U| / combined error; the zero of U "
+              "(linear between the densities around it) against the paper's. "
+              f"Verdicts within {result['agreement_sigma']:g} combined errors.",
+              "",
+              "| variant | " + " | ".join(f"s({k})" for k in keys)
+              + f" | fit s | chi2/dof | max residual z | s vs {result['factor']:g} | zero of U | uniform, "
+              f"x{result['factor']:g}, zero |",
+              "|---|" + "---|" * (len(keys) + 6)]
     for name, sc in result["paper_scale"].items():
         cells = " | ".join(_pm(r["s"], r["s_err"], 2) for r in sc["ratios"].values())
-        lines.append(f"| {name} | {cells} | {sc['z_common']:.1f} |")
-    lines += ["", "## What the mass does to a head-on contact (damped ODE of Eq. (1a), kinwave.md.collision)", "",
+        fit = sc.get("fit")
+        scale = "n/a | n/a | n/a | n/a" if fit is None else (
+            f"{_pm(fit['s'], fit['s_err_scaled'], 2)} | {fit['chi2_dof']:.1f} ({fit['dof']} dof) "
+            f"| {max(fit['residual_z'].values(), key=abs):+.1f} | {sc['times_factor_z']:+.1f} σ")
+        lines.append(f"| {name} | {cells} | {scale} | {_pm(sc['zero'], sc['zero_err'], 1)} ({sc['zero_z']:+.1f} σ) "
+                     f"| {_yes(sc.get('uniform', False))}, {_yes(sc.get('times_factor', False))}, "
+                     f"{_yes(sc['zero_agrees'])} |")
+    first = next(iter(result["paper_scale"].values()))
+    lines += ["", f"The paper's zero of U: {_pm(first['paper_zero'], first['paper_zero_err'], 1)} cm^-2 "
+              "(its own four points, the same interpolation)."]
+    lines += ["", "## What each variant does to a head-on contact (damped ODE of Eq. (1a), kinwave.md.collision)", "",
               "| variant | contact | speed (cm/s) | restitution | duration (ms) | max overlap / a |",
               "|---|---|---|---|---|---|"]
     for name, rows in result["contacts"].items():

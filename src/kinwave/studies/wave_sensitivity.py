@@ -1,18 +1,24 @@
 """How the measured wave velocity U(rho0) depends on what the paper leaves open (Lee & Leibig 1994,
-paragraph after Eq. (3): "(10.0, -41 +- 2) ... (22.5, 113.0 +- 4)").
+paragraph after Eq. (3): "(10.0, -41 +- 2), (15.0, 5 +- 9), (18.7, 12 +- 11) and (22.5, 113.0 +- 4)").
 
-Four things are varied, one at a time, about our default scene (conf/md_run.yaml):
+Each variant changes the baseline scene (conf/md_run.yaml) in what it names, at the paper's four
+densities:
 
 1. the disc mass m (not given in the paper). In Eqs. (1a)-(1b) the damping is gamma m_e, so m enters
    only through k_n / m: a heavier disc has longer, deeper, more dissipative contacts;
-2. the integrator (the paper's fifth-order predictor-corrector ``gear5`` vs velocity ``verlet``);
-3. the measurement window: the steady state (kinwave.analysis.steady) vs the pattern as it forms, in short
+2. readings of the stated model: both damping constants gamma_n, gamma_s scaled; the damping of a
+   disc-disc contact on the disc mass m instead of the reduced mass m/2; the wall's effective mass
+   m/2 or 2m instead of m; Gear-5's corrector coefficient c_0 = 3/16 (for forces of the position
+   alone) instead of 3/20; the time step;
+3. the integrator (the paper's fifth-order predictor-corrector ``gear5`` vs velocity ``verlet``);
+4. the measurement window: the steady state (kinwave.analysis.steady) vs the pattern as it forms, in short
    windows from the uniform start;
-4. the method: peak tracking of the space-time correlation (kinwave.analysis.waves) vs following the densest
+5. the method: peak tracking of the space-time correlation (kinwave.analysis.waves) vs following the densest
    region along the tube, as a reader of Fig. 1 would (:func:`densest_track`).
 
 Each run also gives its own mean flow velocity and its own j(rho), so the kinetic-wave relation
-U = dj/drho (Eq. (3)) is checked inside every run.
+U = dj/drho (Eq. (3)) is checked inside every run. Per variant, :func:`paper_scale` asks whether the
+paper's U is a uniform multiple of ours and whether the zero of U falls where the paper's does.
 """
 
 from __future__ import annotations
@@ -28,6 +34,7 @@ from kinwave import md
 from kinwave.analysis import fields, flux, pooling, steady, waves
 from kinwave.md import collision
 from kinwave.md.scene import Scene
+from kinwave.studies import shape_vs_scale
 from kinwave.workers import map_in_order
 
 
@@ -38,19 +45,40 @@ def scaled_mass(grains: md.Grains, mass_factor: float) -> md.Grains:
     return dataclasses.replace(grains, mass=grains.mass * mass_factor)
 
 
-def simulate(scene: Scene, rho0: float, seed: int, *, mass_factor: float, integrator: str,
-             n_regions: int, sample_interval: float) -> fields.Fields:
-    """One MD run from the seeded uniform start with the disc mass scaled by ``mass_factor``,
-    binned into ``n_regions`` regions every ``sample_interval`` s (kinwave.analysis.fields.from_md_run)."""
-    return fields.from_md_run(dataclasses.replace(scene, grains=scaled_mass(scene.grains, mass_factor)), rho0, seed,
-                         integrator=integrator, n_regions=n_regions, sample_interval=sample_interval)
+def variant_grains(grains: md.Grains, variant: dict[str, Any]) -> md.Grains:
+    """The discs of a variant: mass x ``mass_factor``, gamma_n and gamma_s x ``gamma_factor``, the
+    damping's effective mass m_e / m of a disc-disc (``pair_mass``) and a disc-wall contact
+    (``wall_mass``); a key the variant leaves out keeps the baseline's value."""
+    g = scaled_mass(grains, variant["mass_factor"])
+    gamma = variant.get("gamma_factor", 1.0)
+    if not gamma > 0:
+        raise ValueError(f"gamma_factor must be > 0, got {gamma}")
+    return dataclasses.replace(g, gamma_n=g.gamma_n * gamma, gamma_s=g.gamma_s * gamma,
+                               pair_mass=variant.get("pair_mass", g.pair_mass),
+                               wall_mass=variant.get("wall_mass", g.wall_mass))
 
 
-def contacts(grains: md.Grains, mass_factor: float, speeds: list[float]) -> list[dict[str, Any]]:
-    """What a mass factor does to a head-on contact (Eq. (1a), the damped ODE of
+def variant_scene(scene: Scene, variant: dict[str, Any]) -> Scene:
+    """The scene of a variant: its discs (:func:`variant_grains`), its time step ``dt`` and Gear-5's
+    ``gear_c0`` where it names them (the baseline's otherwise)."""
+    return dataclasses.replace(scene, grains=variant_grains(scene.grains, variant),
+                               dt=variant.get("dt", scene.dt), gear_c0=variant.get("gear_c0", scene.gear_c0))
+
+
+def simulate(scene: Scene, rho0: float, seed: int, *, variant: dict[str, Any], n_regions: int,
+             sample_interval: float) -> fields.Fields:
+    """One MD run of a variant (:func:`variant_scene`, with its ``integrator``) from the seeded
+    uniform start, binned into ``n_regions`` regions every ``sample_interval`` s
+    (kinwave.analysis.fields.from_md_run)."""
+    return fields.from_md_run(variant_scene(scene, variant), rho0, seed, integrator=variant["integrator"],
+                              n_regions=n_regions, sample_interval=sample_interval)
+
+
+def contacts(grains: md.Grains, variant: dict[str, Any], speeds: list[float]) -> list[dict[str, Any]]:
+    """What a variant does to a head-on contact (Eq. (1a), the damped ODE of
     kinwave.md.collision, independent of the engine): restitution, duration and deepest overlap
     (over the radius), disc-disc and disc-wall, at each impact speed (cm s^-1)."""
-    g = scaled_mass(grains, mass_factor)
+    g = variant_grains(grains, variant)
     out = []
     for wall in (False, True):
         for v in speeds:
@@ -178,27 +206,61 @@ def pool_point(runs: list[dict[str, Any]], rho0: float, *, half_width: float, mi
             "transient": transient}
 
 
-def paper_scale(points: dict[str, dict[str, Any]], paper_u: dict[str, list[float]]) -> dict[str, Any]:
-    """Is the paper's U a common multiple of ours? The factor s = U_paper / U at each rho0 (errors
-    propagated from both), and z = (s_1 - s_2) / combined error between the first two rho0 (NaN for one rho0): a
-    change of time or velocity scale multiplies every U by the same s (z ~ 0), a change of the
-    physics in general does not."""
+def zero_of_u(us: dict[str, tuple[float, float]]) -> tuple[float, float]:
+    """rho0 where U(rho0) changes sign (kinwave.studies.shape_vs_scale.zero_crossing: linear between
+    the two densities around it) and its error from those two U's errors; (NaN, NaN) without a
+    sign change."""
+    rho = shape_vs_scale.zero_crossing(us)
+    if not np.isfinite(rho):
+        return float("nan"), float("nan")
+    pts = sorted((float(k), v) for k, v in us.items())
+    (r0, (u0, e0)), (r1, (u1, e1)) = next((a, b) for a, b in zip(pts, pts[1:]) if a[0] <= rho <= b[0])
+    width = (r1 - r0) / (u1 - u0) ** 2
+    return float(rho), float(width * np.hypot(u1 * e0, u0 * e1))
+
+
+def paper_scale(points: dict[str, dict[str, Any]], paper_u: dict[str, list[float]], *, factor: float,
+                sigma: float) -> dict[str, Any]:
+    """Is the paper's U ``factor`` times ours, uniformly, with the zero of U where the paper's is?
+
+    ``ratios``: s = U_paper / U at each rho0 (errors propagated from both). ``fit``: the one factor
+    s of U_paper = s U (kinwave.studies.shape_vs_scale.scale_fit) with ``s_err_scaled`` = s_err x
+    sqrt(chi2/dof) where chi2/dof > 1, and each point's residual z = (U_paper - s U) / combined
+    error. ``zero``/``paper_zero``: where U changes sign, ours and the paper's (:func:`zero_of_u`).
+    Verdicts, each by one rule, agreement within ``sigma`` combined errors: ``uniform`` (every
+    residual), ``times_factor`` (s against ``factor``), ``zero_agrees``; ``explains`` all three."""
     ratios = {}
     for key, p in points.items():
         up, ue = paper_u[key]
         s = up / p["U"]
         ratios[key] = {"s": s, "s_err": abs(s) * float(np.hypot(ue / up, p["U_err"] / p["U"]))}
-    if len(ratios) < 2:
-        return {"ratios": ratios, "z_common": float("nan")}
-    a, b = list(ratios.values())[:2]
-    return {"ratios": ratios, "z_common": float((a["s"] - b["s"]) / np.hypot(a["s_err"], b["s_err"]))}
+    ours = {k: (p["U"], p["U_err"]) for k, p in points.items()}
+    paper = {k: tuple(paper_u[k]) for k in points}
+    out: dict[str, Any] = {"ratios": ratios}
+    if len(points) >= 2:
+        fit = shape_vs_scale.scale_fit([paper[k] for k in points], [ours[k] for k in points])
+        fit["s_err_scaled"] = fit["s_err"] * float(np.sqrt(max(1.0, fit["chi2_dof"])))
+        fit["residual_z"] = {k: float((paper[k][0] - fit["s"] * ours[k][0])
+                                      / np.hypot(paper[k][1], fit["s"] * ours[k][1])) for k in points}
+        out["fit"] = fit
+        out["uniform"] = bool(max(abs(z) for z in fit["residual_z"].values()) <= sigma)
+        out["times_factor_z"] = float((fit["s"] - factor) / fit["s_err_scaled"])
+        out["times_factor"] = bool(abs(out["times_factor_z"]) <= sigma)
+    zero, zero_err = zero_of_u(ours)
+    paper_zero, paper_zero_err = zero_of_u(paper)
+    out.update({"zero": zero, "zero_err": zero_err, "paper_zero": paper_zero, "paper_zero_err": paper_zero_err})
+    out["zero_z"] = float((zero - paper_zero) / np.hypot(zero_err, paper_zero_err))
+    out["zero_agrees"] = bool(abs(out["zero_z"]) <= sigma)
+    out["explains"] = bool(out.get("uniform", False) and out.get("times_factor", False) and out["zero_agrees"])
+    return out
 
 
 def study(scene: Scene, conf: dict[str, Any], paper: list[list[float]]) -> dict[str, Any]:
     """U(rho0), v_mean and dj/drho at each of ``conf["rho0s"]`` for every variant of
     ``conf["variants"]`` (mass_factor, integrator), ``conf["seeds"]`` runs of ``scene`` each, measured
     in the steady state and in the early windows, against the paper's (rho0, U, U_err) rows ``paper``;
-    with the factor U_paper / U per variant (:func:`paper_scale`) and what the mass does to a contact.
+    with the factor U_paper / U per variant (:func:`paper_scale`, against ``conf["scale"]["factor"]``
+    by the verdict rule ``conf["verdict"]["agreement_sigma"]``) and what the variant does to a contact.
     ``conf``: the options of conf/wave_sensitivity.yaml (fields, steady, waves, densest,
     transient_windows, transient_max_lag, flux_n_blocks, slope, contact_speeds, workers: the runs are
     spread over that many processes, with the same numbers as on one)."""
@@ -214,9 +276,10 @@ def study(scene: Scene, conf: dict[str, Any], paper: list[list[float]]) -> dict[
                    transient_windows=[list(w) for w in conf["transient_windows"]],
                    transient_max_lag=conf["transient_max_lag"], flux_n_blocks=conf["flux_n_blocks"], **slope)
     result: dict[str, Any] = {"seeds": list(conf["seeds"]), "duration": scene.duration,
+                              "factor": conf["scale"]["factor"], "agreement_sigma": conf["verdict"]["agreement_sigma"],
                               "paper_U": {k: paper_u[k] for k in keys}, "variants": {}, "runs": {},
                               "contacts": {}, "paper_scale": {}}
-    tasks = [(var["mass_factor"], var["integrator"], float(rho0), int(seed))
+    tasks = [(dict(var), float(rho0), int(seed))
              for var in conf["variants"].values() for rho0 in conf["rho0s"] for seed in conf["seeds"]]
     one = functools.partial(_measured_run, scene=scene, fields_cfg=dict(conf["fields"]), measure=measure)
     measured = iter(map_in_order(one, tasks, workers=conf.get("workers", 1)))
@@ -226,14 +289,15 @@ def study(scene: Scene, conf: dict[str, Any], paper: list[list[float]]) -> dict[
             runs = [next(measured) for _ in conf["seeds"]]
             result["runs"][name][key] = runs
             result["variants"][name][key] = pool_point(runs, float(rho0), **slope)
-        result["paper_scale"][name] = paper_scale(result["variants"][name], result["paper_U"])
-        result["contacts"][name] = contacts(scene.grains, var["mass_factor"], list(conf["contact_speeds"]))
+        result["paper_scale"][name] = paper_scale(result["variants"][name], result["paper_U"],
+                                                  factor=conf["scale"]["factor"],
+                                                  sigma=conf["verdict"]["agreement_sigma"])
+        result["contacts"][name] = contacts(scene.grains, dict(var), list(conf["contact_speeds"]))
     return result
 
 
-def _measured_run(task: tuple[float, str, float, int], *, scene: Scene, fields_cfg: dict[str, Any],
+def _measured_run(task: tuple[dict[str, Any], float, int], *, scene: Scene, fields_cfg: dict[str, Any],
                   measure: dict[str, Any]) -> dict[str, Any]:
-    """One run of :func:`study` (mass factor, integrator, rho0, seed), simulated and measured."""
-    mass_factor, integrator, rho0, seed = task
-    return measure_run(simulate(scene, rho0, seed, mass_factor=mass_factor, integrator=integrator, **fields_cfg),
-                       rho0, **measure)
+    """One run of :func:`study` (variant, rho0, seed), simulated and measured."""
+    variant, rho0, seed = task
+    return measure_run(simulate(scene, rho0, seed, variant=variant, **fields_cfg), rho0, **measure)

@@ -1,27 +1,41 @@
-"""Schema of conf/wave_sensitivity.yaml: U(rho0) at the two ends of the paper's sweep against the
-disc mass, the integrator, the measurement window and the method (docs/wave_sensitivity.md)."""
+"""Schema of conf/wave_sensitivity.yaml: U(rho0) at the paper's four densities against the disc
+mass, readings of the stated model, the integrator, the measurement window and the method
+(docs/wave_sensitivity.md)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import Any
 
-from kinwave.io.config_schema import at_least, non_empty, positive
+from kinwave.io.config_schema import at_least, in_range, non_empty, positive
 from kinwave.pipeline.schemas.analysis.fields import Fields
 from kinwave.pipeline.schemas.analysis.steady import Steady
 from kinwave.pipeline.schemas.analysis.waves import Waves
 from kinwave.pipeline.schemas.base import Base
 from kinwave.pipeline.schemas.md_run import Scene
 from kinwave.pipeline.schemas.paper import Paper
+from kinwave.pipeline.schemas.verdict import Verdict
 from kinwave.pipeline.schemas.wave_velocity_table import LocalSlope
 
 
 @dataclass(frozen=True)
 class Variant:
-    """One change from the baseline scene."""
+    """One change from the baseline scene; a key left out keeps the baseline's value."""
 
     mass_factor: float = positive()    # x grains.mass
     integrator: str = non_empty()      # verlet | gear5 (kinwave.md.integrators.INTEGRATORS)
+    gamma_factor: float = positive(omittable=True)   # x grains.gamma_n and grains.gamma_s
+    pair_mass: float = positive(omittable=True)      # m_e / m of the disc-disc damping (paper: 1/2)
+    wall_mass: float = positive(omittable=True)      # m_e / m of the disc-wall damping (paper: 1)
+    gear_c0: float = in_range(0, 1, lo_open=True, hi_open=True, omittable=True)   # Gear-5's c_0
+    dt: float = positive(omittable=True)             # s, the time step
+
+
+@dataclass(frozen=True)
+class Scale:
+    """wave_sensitivity.scale: the factor the paper's U is tested against (U_paper = factor x U)."""
+
+    factor: float = positive()
 
 
 @dataclass(frozen=True)
@@ -38,6 +52,7 @@ class Config(Base):
     """conf/wave_sensitivity.yaml as stage wave_sensitivity receives it."""
 
     paper: Paper
+    verdict: Verdict
     md: Scene                          # conf/md_sweep.yaml with this stage's duration
     fields: Fields
     steady: Steady
@@ -53,4 +68,5 @@ class Config(Base):
     densest: Densest
     flux_n_blocks: int = at_least(2)
     slope: LocalSlope
+    scale: Scale
     accuracy: dict[str, Any]           # free-form notes
