@@ -217,6 +217,7 @@ stages:
     deps:
       - stages/wave_sensitivity.py
       - conf/wave_sensitivity.yaml
+      - conf/verdict.yaml
       - conf/md_sweep.yaml
       - conf/md_run.yaml
       - conf/analysis
@@ -243,6 +244,9 @@ stages:
           - densest
           - flux_n_blocks
           - slope
+          - scale
+      - conf/verdict.yaml:
+          - agreement_sigma
       - conf/md_run.yaml:
           - sample_interval
           - dt
@@ -445,6 +449,8 @@ stages:
           cache: false
       - paper_figures/kinetic_limit.png:
           cache: false
+      - paper_figures/kinetic_limit_appendix.png:
+          cache: false
       - paper_figures/kinetic_limit.catalog.json:
           cache: false
   report:
@@ -453,6 +459,7 @@ stages:
     deps:
       - stages/report.py
       - conf/report.yaml
+      - conf/verdict.yaml
       - conf/base
       - src/kinwave/__init__.py
       - src/kinwave/numba_cache.py
@@ -480,9 +487,14 @@ stages:
       - paper_figures/bin_fields.catalog.json
       - paper_figures/kinetic_limit.md
       - paper_figures/kinetic_limit.png
+      - paper_figures/kinetic_limit_appendix.png
+      - paper_figures/kinetic_limit.csv
       - paper_figures/kinetic_limit.catalog.json
+      - paper_figures/wave_sensitivity.json
+      - paper_figures/eq3_across_runs.json
+      - paper_figures/eq3_across_runs.png
     params:
-      - conf/report.yaml:
+      - conf/verdict.yaml:
           - agreement_sigma
     outs:
       - paper_figures/REPORT.md:

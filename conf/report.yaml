@@ -9,14 +9,21 @@
 #   value, error  where our value and its error are; error_kind says what the error is
 #   divide_by     optional key path: report value/X and error/X (e.g. M(0) in units of W)
 #   paper_value, paper_error   the paper's number and error bar (null: the paper gives none)
-#   paper_precision  for a value the paper quotes without error bar, half a unit of its last digit
-#                 (used in place of the paper's error in the verdict; see kinwave.pipeline.report)
+#   paper_value_key, paper_error_key   instead: the paper's value and error derived in the source
+#                 (e.g. where the paper's own four U change sign, with the error of its U)
+#   paper_tolerance  why a verdict stands although the paper gives no error bar (an exact closed
+#                 form; a single realisation). Without it and without paper_error: "no error stated"
+#   paper_precision  with paper_tolerance: half a unit of the last digit of a number printed
+#                 without "about" (used in place of the paper's error; see kinwave.pipeline.report)
+#   fit_quality   key path of the chi2/dof of the fit our value comes from, shown beside it
+#   within        {values, counts, min_count}: no verdict when ours lies outside the sampled range
 #   paper_quote, paper_where   the paper's words and where they stand
 #   config_keys   config entries of the source's run shown beside the catalogue id
-#   note          one line on the difference, shown when the verdict is "differs"
+#   note          one line on the difference, shown unless the verdict is a plain "agrees"
 defaults:
   - base/hydra
   - paper@paper         # the paper's numbers (conf/paper.yaml)
+  - verdict@verdict     # the one verdict rule (conf/verdict.yaml)
   - _self_
 
 seed: 0                 # provenance only: the report draws no random numbers
@@ -24,10 +31,11 @@ title: "Replication report: Lee & Leibig, Density waves in granular flow (1994)"
 intro: >-
   Each row: the paper's value as the paper states it, ours with its error, and the verdict: the
   difference in units of the combined error sigma = sqrt(err_ours^2 + err_paper^2), "agrees" when
-  it is at most {ref:agreement_sigma} sigma, else "differs". Every number of ours is read from the stage output named in its row;
-  the catalogue id (kinwave catalog show ID) gives the full config, seed and commit it came from.
-# ~95 % two-sided for Gaussian errors: a true agreement is called "differs" 1 time in 20
-agreement_sigma: 2.0
+  it is at most {ref:verdict.agreement_sigma} sigma (conf/verdict.yaml), else "differs". A verdict is given only where both
+  sides have an error bar or the row states the paper's tolerance and its reason; otherwise both
+  numbers and "no error stated". "Agrees, weak": the paper's own error bar does not exclude 0 at the
+  same threshold. Every number of ours is read from the stage output named in its row; the
+  catalogue id (kinwave catalog show ID) gives the full config, seed and commit it came from.
 
 rows:
   - quantity: "Contrast at t = 0, M(0)/W (N0 = 10^4, densities in [{ref:paper.interfaces.rho_min.value}, {ref:paper.interfaces.rho_max.value}])"
@@ -37,7 +45,8 @@ rows:
     error_kind: s.e. of the mean over runs
     divide_by: model.w
     paper_value: ref:paper.interfaces.m0_over_w.value
-    paper_error: null                  # exact (analytic)
+    paper_error: null
+    paper_tolerance: "exact: the paper derives it"
     paper_quote: ref:paper.interfaces.m0_over_w.quote
     paper_where: ref:paper.interfaces.m0_over_w.where
     config_keys: [n0, contrast.runs_many, seed]
@@ -48,12 +57,11 @@ rows:
     error: m_late_over_w_sem
     error_kind: s.e. of the mean over runs
     paper_value: ref:paper.interfaces.m_late_over_w.value
-    paper_error: null                  # the paper writes "approximately", no error bar
-    paper_precision: 0.5             # quoted as an approximate whole number: half a unit of its last digit
+    paper_error: null                  # the paper writes "approximately": its digits bound nothing
     paper_quote: ref:paper.interfaces.m_late_over_w.quote
     paper_where: ref:paper.interfaces.m_late_over_w.where
     config_keys: [n0, contrast.runs_many, late.t]
-    note: "The paper's \u2248 has no error bar; ours still rises with t as interfaces keep merging (interfaces.json: m_over_w_at), so the value depends on when 'long times' is read."
+    note: "The paper writes \u2248 2W without an error bar; ours still rises with t as interfaces keep merging (interfaces.json: m_over_w_at), so the value depends on when 'long times' is read."
   - quantity: "Late-time contrast M(t)/W at t = 2 R L/J0"
     source: paper_figures/interfaces.json
     value: m_over_w_at.2.mean
@@ -61,7 +69,6 @@ rows:
     error_kind: s.e. of the mean over runs
     paper_value: ref:paper.interfaces.m_late_over_w.value
     paper_error: null
-    paper_precision: 0.5             # quoted as an approximate whole number: half a unit of its last digit
     paper_quote: ref:paper.interfaces.m_late_over_w.quote
     paper_where: ref:paper.interfaces.m_late_over_w.where
     config_keys: [n0, contrast.runs_many]
@@ -73,34 +80,59 @@ rows:
     error_kind: "s.d. of one run: the paper's {ref:paper.interfaces.fig3_remaining.value} is one run"
     paper_value: ref:paper.interfaces.fig3_remaining.value
     paper_error: null
+    paper_tolerance: "one realisation: weighed by the spread of one of our runs"
     paper_quote: ref:paper.interfaces.fig3_remaining.quote
     paper_where: ref:paper.interfaces.fig3_remaining.where
     config_keys: [count.n0, count.seeds]
     note: "The paper's count is a single realisation; compare it with the spread of one run, not the s.e. of the mean."
-  - quantity: "Density of the flux extremum, rho at max |j| (Fig. 2; long average)"
+  - quantity: "Density of the flux extremum, rho at max |j| of the measured curve (Fig. 2; long average)"
+    source: paper_figures/flux_density.json
+    value: extremum_rho_curve
+    error: extremum_rho_curve_err
+    error_kind: "s.e. of the curve's own extremum, no model"
+    paper_value: ref:paper.waves.U_zero_rho.value
+    paper_error: null                  # "about 15": no error bar, and its digits bound nothing
+    paper_quote: ref:paper.waves.U_zero_rho.quote
+    paper_where: ref:paper.waves.U_zero_rho.where
+    config_keys: [fields_file]
+    note: "The paper's \u2248 15 is where its U changes sign, without an error bar; the measured j(rho) itself peaks near jamming, far from both parabolas below."
+  - quantity: "Density of the flux extremum from the parabola of Eq. (7) fitted to j(rho) (Fig. 2; long average)"
     source: paper_figures/flux_density.json
     value: extremum_rho
     error: extremum_rho_err
     error_kind: s.e. from the parabola fit of j(rho)
+    fit_quality: fit_long.chi2_dof
+    within: {values: long.rho, counts: long.n, min_count: min_samples}
     paper_value: ref:paper.waves.U_zero_rho.value
     paper_error: null
-    paper_precision: 0.5             # quoted as an approximate whole number: half a unit of its last digit
     paper_quote: ref:paper.waves.U_zero_rho.quote
     paper_where: ref:paper.waves.U_zero_rho.where
     config_keys: [fields_file]
-    note: "The paper's \u2248 15 (from where U changes sign) has no error bar; ours depends on the averaging window, see the next row."
-  - quantity: "Density of the flux extremum (Fig. 2; the paper's {ref:paper.fields.flux_iterations.value}-iteration window)"
+    note: "A parabola with chi2/dof far above 1 does not describe the curve: its extremum is a property of the fit, not of j(rho); the row above is the curve's."
+  - quantity: "Density of the flux extremum from the parabola (Fig. 2; the paper's {ref:paper.fields.flux_iterations.value}-iteration window)"
     source: paper_figures/flux_density.json
     value: fit_paper_window.extremum_rho
     error: fit_paper_window.extremum_rho_err
     error_kind: s.e. from the parabola fit of j(rho)
+    fit_quality: fit_paper_window.chi2_dof
+    within: {values: paper_window.rho, counts: paper_window.n, min_count: min_samples}
     paper_value: ref:paper.waves.U_zero_rho.value
     paper_error: null
-    paper_precision: 0.5             # quoted as an approximate whole number: half a unit of its last digit
     paper_quote: ref:paper.waves.U_zero_rho.quote
     paper_where: ref:paper.waves.U_zero_rho.where
     config_keys: [fields_file]
-    note: "The same fit as the row above, over the paper's averaging window of {ref:paper.fields.flux_iterations.value} iterations."
+    note: "The same fit over the paper's averaging window of {ref:paper.fields.flux_iterations.value} iterations."
+  - quantity: "Density where the wave velocity U changes sign (linear between the densities around it)"
+    source: paper_figures/wave_sensitivity.json
+    value: paper_scale.baseline.zero
+    error: paper_scale.baseline.zero_err
+    error_kind: "from the errors of the two U around it (2 seeds x 16 s)"
+    paper_value_key: paper_scale.baseline.paper_zero   # the paper's four U, interpolated alike
+    paper_error_key: paper_scale.baseline.paper_zero_err
+    paper_quote: ref:paper.waves.wave_velocity.quote
+    paper_where: "{ref:paper.waves.wave_velocity.where}: the paper's four U, interpolated as ours (it also writes '\u2248 15')"
+    config_keys: [seeds, md.duration]
+    note: "No reading of the stated model moves our zero to the paper's (docs/wave_sensitivity.md)."
   - quantity: "Wave velocity U(rho0 = {ref:paper.waves.wave_velocity.value.0.0}), cm/s"
     source: paper_figures/wave_velocity.csv
     where:
@@ -112,7 +144,7 @@ rows:
     paper_quote: ref:paper.waves.wave_velocity.quote
     paper_where: ref:paper.waves.wave_velocity.where
     config_keys: [runs_glob]
-    note: "paper_figures/wave_velocity.md sets ours against our own dj/drho (Eq. (3)); the paper does not state the particle mass (conf/md_run.yaml), one input the MD's U depends on."
+    note: "Ours is about half the paper's at every density (the summary's s); no reading of the stated model (disc mass, damping, wall mass, integrator, dt) gives a uniform factor 2 with the paper's zero of U (docs/wave_sensitivity.md)."
   - quantity: "Wave velocity U(rho0 = {ref:paper.waves.wave_velocity.value.1.0}), cm/s"
     source: paper_figures/wave_velocity.csv
     where:
@@ -124,7 +156,7 @@ rows:
     paper_quote: ref:paper.waves.wave_velocity.quote
     paper_where: ref:paper.waves.wave_velocity.where
     config_keys: [runs_glob]
-    note: "paper_figures/wave_velocity.md sets ours against our own dj/drho (Eq. (3)); the paper does not state the particle mass (conf/md_run.yaml), one input the MD's U depends on."
+    note: "Ours is about half the paper's at every density (the summary's s); no reading of the stated model (disc mass, damping, wall mass, integrator, dt) gives a uniform factor 2 with the paper's zero of U (docs/wave_sensitivity.md)."
   - quantity: "Wave velocity U(rho0 = {ref:paper.waves.wave_velocity.value.2.0}), cm/s"
     source: paper_figures/wave_velocity.csv
     where:
@@ -136,7 +168,7 @@ rows:
     paper_quote: ref:paper.waves.wave_velocity.quote
     paper_where: ref:paper.waves.wave_velocity.where
     config_keys: [runs_glob]
-    note: "paper_figures/wave_velocity.md sets ours against our own dj/drho (Eq. (3)); the paper does not state the particle mass (conf/md_run.yaml), one input the MD's U depends on."
+    note: "Ours is about half the paper's at every density (the summary's s); no reading of the stated model (disc mass, damping, wall mass, integrator, dt) gives a uniform factor 2 with the paper's zero of U (docs/wave_sensitivity.md)."
   - quantity: "Wave velocity U(rho0 = {ref:paper.waves.wave_velocity.value.3.0}), cm/s"
     source: paper_figures/wave_velocity.csv
     where:
@@ -148,13 +180,12 @@ rows:
     paper_quote: ref:paper.waves.wave_velocity.quote
     paper_where: ref:paper.waves.wave_velocity.where
     config_keys: [runs_glob]
-    note: "paper_figures/wave_velocity.md sets ours against our own dj/drho (Eq. (3)); the paper does not state the particle mass (conf/md_run.yaml), one input the MD's U depends on."
+    note: "Ours is about half the paper's at every density (the summary's s); no reading of the stated model (disc mass, damping, wall mass, integrator, dt) gives a uniform factor 2 with the paper's zero of U (docs/wave_sensitivity.md)."
   - quantity: "Bagnold model (Eqs. (5)-(7)) fitted to our j(rho): density where U = 0"
     source: paper_figures/bagnold.json
     value: U_zero.p_max_free.rho_zero
     paper_value: ref:paper.waves.U_zero_rho.value
-    paper_error: null
-    paper_precision: 0.5             # quoted as an approximate whole number: half a unit of its last digit
+    paper_error: null                  # neither side has an error: both shown, no verdict
     paper_quote: ref:paper.waves.U_zero_rho.quote
     paper_where: "{ref:paper.waves.U_zero_rho.where}; Eq. (7) gives U(p_o)"
     config_keys: [closure.p_max, closure.p_max_upper]
@@ -204,11 +235,29 @@ rows:
     config_keys: [closure.p_max]
     note: "The Bagnold closure does not fit our MD flux curve (bagnold.json: fit chi2/dof), so its U(rho_o) inherits that misfit; docs/bagnold.md."
 
+# The outputs the summary's sentences are generated from (kinwave.pipeline.summary); a missing one
+# gives a sentence that says so.
+summary:
+  sources:
+    wave_velocity: paper_figures/wave_velocity.csv
+    wave_sensitivity: paper_figures/wave_sensitivity.json
+    flux_density: paper_figures/flux_density.json
+    kinetic_limit: paper_figures/kinetic_limit.csv
+    eq3_across_runs: paper_figures/eq3_across_runs.json
+
 # Generated section files (Markdown written by a stage), included after the table as they are
 sections:
   - paper_figures/kinetic_limit.md   # stage kinetic_limit: does U = dj/drho hold, at which scale
 
 figures:
+  - name: "Does Eq. (3), U = dj/drho, hold? z by estimator and tube length"
+    file: paper_figures/kinetic_limit.png
+    headline: true
+    paper: "Not a figure in the paper: the paper states Eq. (3) and compares its four U with its j(rho)."
+  - name: "Eq. (3) across runs: J(rho0) with its branches, U(rho0) beside dJ/drho0"
+    file: paper_figures/eq3_across_runs.png
+    headline: true
+    paper: "Not a figure in the paper."
   - name: "Fig. 1"
     file: paper_figures/fig1_fields.png
     paper: "Time evolution of (a) density and (b) velocity fields; tube W = {ref:paper.md.width.value} cm, L = {ref:paper.md.length.value} cm, rho_o = {ref:paper.md.rho0.value} cm^-2, fields every {ref:paper.fields.sample_interval.value} s in {ref:paper.fields.n_regions.value} regions."

@@ -34,6 +34,7 @@ def main(cfg: DictConfig, out: Outputs) -> None:
     out.text(figs / "kinetic_limit.csv", kinetic_limit_figures.table_csv(result["rows"]))
     out.text(figs / "kinetic_limit.md", kinetic_limit_figures.markdown(result))
     out.figure(figs / "kinetic_limit.png", kinetic_limit_figures.figure(result))
+    out.figure(figs / "kinetic_limit_appendix.png", kinetic_limit_figures.appendix_figure(result))
 
 
 if __name__ == "__main__":

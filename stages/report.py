@@ -1,6 +1,8 @@
-"""Stage `report`: paper_figures/REPORT.md, REPORT.html and REPORT.json, the paper's numbers beside
-ours with verdicts, from the rows declared in conf/report.yaml (see kinwave.pipeline.report). Last stage of
-the pipeline: it reads the other stages' outputs and their catalogue sidecars, computes nothing else.
+"""Stage `report`: paper_figures/REPORT.md, REPORT.html and REPORT.json: a summary generated from the
+outputs (kinwave.pipeline.summary), then the paper's numbers beside ours with verdicts, from the rows
+declared in conf/report.yaml (see kinwave.pipeline.report), by the one rule of conf/verdict.yaml. Last
+stage of the pipeline: it reads the other stages' outputs and their catalogue sidecars, computes
+nothing else.
 
     python stages/report.py
 """
@@ -17,16 +19,20 @@ from kinwave.pipeline.stage_wrapper import Outputs, project_root, stage
 
 @stage("report")
 def main(cfg: DictConfig, out: Outputs) -> None:
-    from kinwave.pipeline import report
+    from kinwave.pipeline import report, summary
 
-    root, figs = project_root(), Path(cfg.figures_dir)
-    rows = [report.build_row(spec, root, float(cfg.agreement_sigma))
+    root, figs, sigma = project_root(), Path(cfg.figures_dir), float(cfg.verdict.agreement_sigma)
+    rows = [report.build_row(spec, root, sigma)
             for spec in OmegaConf.to_container(cfg.rows, resolve=True)]  # type: ignore[union-attr]
     figures = [report.build_figure(spec, root) for spec in OmegaConf.to_container(cfg.figures, resolve=True)]  # type: ignore[union-attr]
     sections = [report.section(root / p) for p in cfg.get("sections", [])]
-    out.text(figs / "REPORT.md", report.markdown(cfg.title, cfg.intro, rows, figures, figs, sections))
-    out.text(figs / "REPORT.html", report.html_page(cfg.title, cfg.intro, rows, figures))
-    out.json(figs / "REPORT.json", {"agreement_sigma": cfg.agreement_sigma, "rows": [asdict(r) for r in rows]})
+    said = summary.sentences(rows, summary.load_sources(dict(cfg.summary.sources), root), sigma)
+    count = summary.tally(rows)
+    out.text(figs / "REPORT.md", report.markdown(cfg.title, cfg.intro, rows, figures, figs, sections,
+                                                 summary.markdown(rows, said)))
+    out.text(figs / "REPORT.html", report.html_page(cfg.title, cfg.intro, rows, figures, (count, said)))
+    out.json(figs / "REPORT.json", {"agreement_sigma": sigma, "summary": {"tally": count, **said},
+                                    "rows": [asdict(r) for r in rows]})
 
 
 if __name__ == "__main__":

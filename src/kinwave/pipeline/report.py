@@ -7,12 +7,15 @@ paper), and a one-line note on any difference. Nothing is typed in: a row whose 
 is reported as missing, and a source that no longer matches its catalogue entry is not used.
 
 The verdict compares ours with the paper's value in units of the combined standard error,
-``z = |ours - paper| / sqrt(err_ours^2 + err_paper^2)``: "agrees" when ``z <= sigma``. Where the
-paper states a value without an error bar but only to a few digits ("about 15", "M(t) ~ 2W"), the
-row may give ``paper_precision``: half a unit of the last digit the paper quotes, i.e. the
-half-width of the interval the quoted number stands for. It then takes the place of the paper's
-error in the verdict (a uniform rounding interval of half-width h has s.d. h/sqrt(3); using h itself
-is the lenient reading, and the table says that it was used).
+``z = |ours - paper| / sqrt(err_ours^2 + err_paper^2)``: "agrees" when ``z <= sigma`` (the one
+rule of conf/verdict.yaml). A verdict is given only where both sides have an error bar, or where
+the row states the paper's tolerance and its reason (``paper_tolerance``: an exact closed form; a
+single realisation, whose spread is that of one of our runs; ``paper_precision``, half a unit of the
+last digit of a number printed without "about"). Otherwise the row shows both numbers and says
+"no error stated". An agreement is "weak" where the paper's own error bar does not exclude zero
+at the same threshold (|paper| <= sigma x err_paper): it does not even fix the sign. A value
+outside the range the row's ``within`` names (e.g. a fit's extremum beyond the sampled
+densities) gets no verdict: it is an extrapolation.
 """
 
 from __future__ import annotations
@@ -50,6 +53,19 @@ class Row:
     source: str = ""
     catalog_id: str = ""
     config: str = ""
+    paper_tolerance: str = ""
+    fit_quality: float | None = None
+
+
+VERDICT_KINDS = ("agrees", "weak", "differs", "no error stated", "extrapolated", "missing")
+
+
+def verdict_kind(text: str) -> str:
+    """Which of :data:`VERDICT_KINDS` a verdict text is ("missing" for anything that gave no number)."""
+    for kind in ("agrees, weak", "agrees", "differs", "no error stated", "no verdict: extrapolated"):
+        if text.startswith(kind):
+            return {"agrees, weak": "weak", "no verdict: extrapolated": "extrapolated"}.get(kind, kind)
+    return "missing"
 
 
 @dataclass(frozen=True)
@@ -61,6 +77,7 @@ class Figure:
     paper: str
     catalog_id: str
     present: bool
+    headline: bool = False
 
 
 def lookup(obj: Any, dotted: str) -> Any:
@@ -151,11 +168,41 @@ def _provenance(source: Path, root: Path, keys: list[str]) -> tuple[str, str, st
     return entry["id"], ", ".join(parts), None
 
 
+def _sampled_range(data: Any, within: dict[str, Any]) -> tuple[float, float]:
+    """The smallest and largest of ``within["values"]`` whose ``within["counts"]`` reach
+    ``within["min_count"]`` (a key path, or a number)."""
+    values = [float(v) for v in lookup(data, within["values"])]
+    counts = [float(c) for c in lookup(data, within["counts"])]
+    least = within["min_count"]
+    least = float(lookup(data, least)) if isinstance(least, str) else float(least)
+    kept = [v for v, c in zip(values, counts) if c >= least]
+    if not kept:
+        raise ValueError(f"no {within['values']} with {within['counts']} >= {least}")
+    return min(kept), max(kept)
+
+
+def judge(value: float, error: float | None, paper: float, paper_error: float | None, tolerance: str,
+          sigma: float) -> tuple[float | None, str]:
+    """``(z, text)`` of one row by the rule of the module docstring: "no error stated" unless both
+    sides have an error or the row states the paper's tolerance; "agrees, weak" where the paper's
+    error bar does not exclude zero."""
+    if paper_error is None and not tolerance:
+        return None, "no error stated"
+    z, text = verdict(value, error, paper, paper_error, sigma)
+    if text.startswith("agrees") and z is not None and paper_error and abs(paper) <= sigma * paper_error:
+        text = f"agrees, weak ({z:.1f} \u03c3; the paper's \u00b1{paper_error:g} does not exclude 0)"
+    return z, text
+
+
 def build_row(spec: dict[str, Any], root: Path, sigma: float) -> Row:
     """Fill one declared row from its source file (see the module docstring)."""
+    precision = spec.get("paper_precision")
+    tolerance = spec.get("paper_tolerance", "")
+    if precision is not None and not tolerance:
+        raise ValueError(f"row {spec['quantity']!r}: paper_precision needs paper_tolerance, the reason for it")
     base = Row(quantity=spec["quantity"], paper_value=spec.get("paper_value"),
                paper_error=spec.get("paper_error"), paper_quote=spec.get("paper_quote", ""),
-               paper_precision=spec.get("paper_precision"),
+               paper_precision=precision, paper_tolerance=tolerance,
                paper_where=spec.get("paper_where", ""), error_kind=spec.get("error_kind", "standard error"),
                source=spec["source"])
     source = root / spec["source"]
@@ -171,21 +218,31 @@ def build_row(spec: dict[str, Any], root: Path, sigma: float) -> Row:
         if spec.get("divide_by"):
             scale = float(lookup(data, spec["divide_by"]))
             value, error = value / scale, None if error is None else error / scale
+        if spec.get("paper_value_key"):
+            base = replace(base, paper_value=float(lookup(data, spec["paper_value_key"])),
+                           paper_error=float(lookup(data, spec["paper_error_key"])))
+        quality = float(lookup(data, spec["fit_quality"])) if spec.get("fit_quality") else None
+        sampled = _sampled_range(data, spec["within"]) if spec.get("within") else None
     except (KeyError, TypeError, ValueError) as exc:
         return replace(base, verdict="missing", note=f"{spec['source']}: {exc}", catalog_id=cat_id, config=config)
-    z, text = (None, "no paper value") if base.paper_value is None else verdict(
-        value, error, float(base.paper_value),
-        base.paper_error if base.paper_error is not None else base.paper_precision, sigma)
-    note = spec.get("note", "") if text.startswith("differs") or base.paper_value is None else ""
-    return replace(base, value=value, error=error, z=z, verdict=text, note=note,
-                    catalog_id=cat_id, config=config)
+    if sampled is not None and not sampled[0] <= value <= sampled[1]:
+        z, text = None, (f"no verdict: extrapolated (the fit puts it at {value:.4g}, outside the sampled "
+                         f"{sampled[0]:.4g}\u2013{sampled[1]:.4g})")
+    elif base.paper_value is None:
+        z, text = None, "no paper value"
+    else:
+        z, text = judge(value, error, float(base.paper_value),
+                        base.paper_error if base.paper_error is not None else precision, tolerance, sigma)
+    note = "" if text.startswith("agrees (") else spec.get("note", "")
+    return replace(base, value=value, error=error, z=z, verdict=text, note=note, fit_quality=quality,
+                   catalog_id=cat_id, config=config)
 
 
 def build_figure(spec: dict[str, Any], root: Path) -> Figure:
     path = root / spec["file"]
     entry = catalog.entry_for(path, root)
     cat_id = entry["id"] if entry else ""
-    return Figure(spec["name"], path, spec.get("paper", ""), cat_id, path.is_file())
+    return Figure(spec["name"], path, spec.get("paper", ""), cat_id, path.is_file(), bool(spec.get("headline")))
 
 
 def format_pm(value: float | None, error: float | None) -> str:
@@ -202,7 +259,10 @@ def _paper_cell(row: Row) -> str:
     if row.paper_value is None:
         return "(no value)"
     if row.paper_error is None and row.paper_precision is not None:
-        return f"\u2248 {float(row.paper_value):g} (quoted to \u00b1{row.paper_precision:g})"
+        return f"{float(row.paper_value):g} (\u00b1{row.paper_precision:g}: {row.paper_tolerance})"
+    if row.paper_error is None:
+        return f"{float(row.paper_value):.4g}" + (f" ({row.paper_tolerance})" if row.paper_tolerance else
+                                                  " (no error stated)")
     return format_pm(float(row.paper_value), row.paper_error)
 
 
@@ -212,6 +272,8 @@ def table(rows: list[Row]) -> tuple[list[str], list[list[str]]]:
     body = []
     for r in rows:
         ours = format_pm(r.value, r.error) + (f" ({r.error_kind})" if r.error is not None else "")
+        if r.fit_quality is not None:
+            ours += f"; fit \u03c7\u00b2/dof = {r.fit_quality:.3g}"
         paper = f"{_paper_cell(r)}: “{r.paper_quote}” ({r.paper_where})"
         prov = f"{r.config}; id {r.catalog_id}" if r.catalog_id else r.source
         body.append([r.quantity, paper, ours, r.verdict, prov, r.note])
@@ -226,33 +288,56 @@ def section(path: Path) -> str:
     return re.sub(r"^(#+) ", r"#\1 ", path.read_text(), flags=re.MULTILINE)
 
 
+def _figure_md(f: Figure, out_dir: Path) -> list[str]:
+    lines = [f"### {f.name}", "", f"Paper: {f.paper}", ""]
+    if f.present:
+        lines += [f"![{f.name}]({_relative(f.path, out_dir)})", "",
+                  f"Ours: `{_relative(f.path, out_dir)}`, catalogue id {f.catalog_id or '(none)'}."]
+    else:
+        lines.append(f"Ours: missing ({f.path.name} not produced yet).")
+    return lines + [""]
+
+
 def markdown(title: str, intro: str, rows: list[Row], figures: list[Figure], out_dir: Path,
-             sections: list[str] = ()) -> str:
+             sections: list[str] = (), summary: str = "") -> str:
+    """The report: the summary (with the headline figures), the intro and the table, the generated
+    sections, the other figures."""
     header, body = table(rows)
     esc = [[c.replace("|", "\\|") for c in cells] for cells in body]
-    lines = [f"# {title}", "", intro, "", "| " + " | ".join(header) + " |",
-             "| " + " | ".join("---" for _ in header) + " |"]
+    lines = [f"# {title}", ""]
+    if summary:
+        lines += [summary.rstrip("\n"), ""]
+        for f in figures:
+            if f.headline:
+                lines += _figure_md(f, out_dir)
+    lines += ["## The paper's numbers beside ours", "", intro, "", "| " + " | ".join(header) + " |",
+              "| " + " | ".join("---" for _ in header) + " |"]
     lines += ["| " + " | ".join(cells) + " |" for cells in esc]
     for text in sections:
         lines += ["", text.rstrip("\n")]
     lines += ["", "## Figures", ""]
     for f in figures:
-        lines.append(f"### {f.name}")
-        lines.append("")
-        lines.append(f"Paper: {f.paper}")
-        lines.append("")
-        if f.present:
-            lines.append(f"![{f.name}]({_relative(f.path, out_dir)})")
-            lines.append("")
-            lines.append(f"Ours: `{_relative(f.path, out_dir)}`, catalogue id {f.catalog_id or '(none)'}.")
-        else:
-            lines.append(f"Ours: missing ({f.path.name} not produced yet).")
-        lines.append("")
+        if not f.headline:
+            lines += _figure_md(f, out_dir)
     return "\n".join(lines)
 
 
-def html_page(title: str, intro: str, rows: list[Row], figures: list[Figure]) -> str:
-    """The same content as :func:`markdown`, as one self-contained page (figures inline, base64)."""
+def _figure_html(f: Figure) -> list[str]:
+    e = html.escape
+    parts = [f"<h3>{e(f.name)}</h3>", f"<p>Paper: {e(f.paper)}</p>"]
+    if f.present:
+        data = base64.b64encode(f.path.read_bytes()).decode()
+        parts += [f"<img alt='{e(f.name)}' src='data:image/png;base64,{data}'>",
+                  f"<p>Ours: {e(f.path.name)}, catalogue id {e(f.catalog_id or '(none)')}.</p>"]
+    else:
+        parts.append(f"<p>Ours: missing ({e(f.path.name)} not produced yet).</p>")
+    return parts
+
+
+def html_page(title: str, intro: str, rows: list[Row], figures: list[Figure],
+              summary: tuple[str, dict[str, list[str]]] | None = None) -> str:
+    """The same content as :func:`markdown` but the generated sections, as one self-contained page
+    (figures inline, base64); ``summary``: the tally and the sentences by head."""
     header, body = table(rows)
     e = html.escape
     parts = [
@@ -260,22 +345,26 @@ def html_page(title: str, intro: str, rows: list[Row], figures: list[Figure]) ->
         "<style>body{font-family:sans-serif;max-width:78em;margin:2em auto;padding:0 1em}"
         "table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:.3em .5em;vertical-align:top}"
         "th{background:#eee}img{max-width:100%}.differs{color:#a00}.agrees{color:#060}</style>",
-        "</head><body>", f"<h1>{e(title)}</h1>", f"<p>{e(intro)}</p>", "<table>",
-        "<tr>" + "".join(f"<th>{e(h)}</th>" for h in header) + "</tr>",
+        "</head><body>", f"<h1>{e(title)}</h1>",
     ]
+    if summary is not None:
+        count, said = summary
+        parts += ["<h2>Summary</h2>", f"<p>{e(count)}</p>"]
+        for head, items in said.items():
+            parts += [f"<p><b>{e(head.capitalize())}.</b></p>", "<ul>"] + [f"<li>{e(t)}</li>" for t in items] + ["</ul>"]
+        for f in figures:
+            if f.headline:
+                parts += _figure_html(f)
+    parts += ["<h2>The paper's numbers beside ours</h2>", f"<p>{e(intro)}</p>", "<table>",
+              "<tr>" + "".join(f"<th>{e(h)}</th>" for h in header) + "</tr>"]
     for cells in body:
-        cls = cells[3].split(" ")[0]
+        cls = cells[3].split(" ")[0].rstrip(",")
         parts.append("<tr>" + "".join(
             f"<td class='{e(cls)}'>{e(c)}</td>" if i == 3 else f"<td>{e(c)}</td>" for i, c in enumerate(cells)) + "</tr>")
     parts += ["</table>", "<h2>Figures</h2>"]
     for f in figures:
-        parts += [f"<h3>{e(f.name)}</h3>", f"<p>Paper: {e(f.paper)}</p>"]
-        if f.present:
-            data = base64.b64encode(f.path.read_bytes()).decode()
-            parts += [f"<img alt='{e(f.name)}' src='data:image/png;base64,{data}'>",
-                      f"<p>Ours: {e(f.path.name)}, catalogue id {e(f.catalog_id or '(none)')}.</p>"]
-        else:
-            parts.append(f"<p>Ours: missing ({e(f.path.name)} not produced yet).</p>")
+        if not f.headline:
+            parts += _figure_html(f)
     parts.append("</body></html>")
     return "\n".join(parts) + "\n"
 

@@ -30,44 +30,73 @@ def table_csv(rows: list[dict[str, Any]]) -> str:
     return buf.getvalue()
 
 
+ESTIMATORS = ("conditional", "eiv", "iv", "background")
+_LENGTH_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
+
+
+def _z_panel(ax: Any, n_sigma: float, title: str) -> None:
+    """The band |z| <= n_sigma where U = dj/drho counts as holding, a zero line and a title."""
+    ax.axhspan(-n_sigma, n_sigma, color="0.85", zorder=0, label=f"|z| ≤ {n_sigma:g}: U = dj/dρ holds")
+    ax.axhline(0.0, color="0.5", lw=0.6)
+    ax.set_title(title, fontsize=9)
+
+
 def figure(result: dict[str, Any]) -> Figure:
-    """z = (U - dj/drho)/sigma (top) and U/(dj/drho) (bottom) against L, one column per rho0, one
-    colour per nominal region size (the nearest whole number of regions in L: 1.875 cm for 2 cm at
-    L = 15); solid: conditional, dashed: errors in variables, dotted: instrument."""
+    """The headline: does U = dj/drho (Eq. (3)) hold? z = (U - dj/drho)/sigma against rho0 in
+    regions of about 1 cm, one panel per estimator of dj/drho, one line per tube length L."""
+    rows = [r for r in result["rows"] if abs(r["region_size"] - 1.0) < 0.2]
+    lengths = sorted({r["L"] for r in rows})
+    n = result["verdict"]["n_sigma"]
+    fig = Figure(figsize=(12.0, 3.6), layout="constrained")
+    axes = fig.subplots(1, len(ESTIMATORS), sharex=True, squeeze=False)[0]
+    for ax, e in zip(axes, ESTIMATORS):
+        _z_panel(ax, n, LABELS[e])
+        for L, colour in zip(lengths, _LENGTH_COLOURS):
+            sel = sorted((r for r in rows if r["L"] == L), key=lambda r: r["rho0"])
+            ax.plot([r["rho0"] for r in sel], [r[f"z_{e}"] for r in sel], "-o", ms=3, color=colour,
+                    label=f"L = {L:g} cm" if e == ESTIMATORS[0] else None)
+        ax.set_xlabel("mean density ρ0 (cm⁻²)")
+        ax.set_yscale("symlog", linthresh=n)
+    axes[0].set_ylabel("z = (U − dj/dρ) / σ")
+    fig.suptitle("Eq. (3), U = dj/dρ, in regions of ≈ 1 cm: z by estimator of dj/dρ (grey: holds)", fontsize=10)
+    fig.legend(loc="outside right center", fontsize=8)
+    return fig
+
+
+def appendix_figure(result: dict[str, Any]) -> Figure:
+    """Appendix: z = (U - dj/drho)/sigma against the tube length L, one row of panels per estimator
+    of dj/drho, one column per rho0, one line per region size Delta (nominal: the nearest whole
+    number of regions in L, 1.875 cm for 2 cm at L = 15). The homogeneous J(rho0) = rho0 v_mean of
+    the runs does not depend on Delta: one line."""
     rows = result["rows"]
     rho0s = sorted({r["rho0"] for r in rows})
     sizes = sorted({r["region_size_nominal"] for r in rows})
-    fig = Figure(figsize=(3.0 * len(rho0s), 6.4), layout="constrained")
-    axes = fig.subplots(2, len(rho0s), sharex=True, squeeze=False)
-    colours = {s: c for s, c in zip(sizes, ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple",
-                                              "tab:brown"))}
-    styles = {"conditional": "-", "eiv": "--", "iv": ":"}
-    for col, rho0 in enumerate(rho0s):
-        for size in sizes:
-            sel = sorted((r for r in rows if r["rho0"] == rho0 and r["region_size_nominal"] == size),
-                         key=lambda r: r["L"])
-            x = [r["L"] for r in sel]
-            for e, ls in styles.items():
-                axes[0, col].plot(x, [r[f"z_{e}"] for r in sel], ls, marker="o", ms=3, color=colours[size],
-                                  label=f"Δ = {size:g} cm, {e}" if col == 0 else None)
-                axes[1, col].plot(x, [r[f"U_over_{e}"] for r in sel], ls, marker="o", ms=3, color=colours[size])
-        bg = sorted((r for r in rows if r["rho0"] == rho0 and r["region_size_nominal"] == sizes[0]),
-                    key=lambda r: r["L"])
-        axes[0, col].plot([r["L"] for r in bg], [r["z_background"] for r in bg], "k-.", marker="s", ms=3,
-                          label="J(ρ0) = ρ0 v̄ of the runs" if col == 0 else None)
-        axes[1, col].plot([r["L"] for r in bg], [r["U_over_background"] for r in bg], "k-.", marker="s", ms=3)
-        n = result["verdict"]["n_sigma"]
-        axes[0, col].axhspan(-n, n, color="0.85", zorder=0)
-        axes[1, col].axhline(1.0, color="0.5", lw=0.8)
-        axes[0, col].set_title(f"ρ0 = {rho0:g} cm⁻²")
-        axes[1, col].set_xlabel("tube length L (cm)")
-        axes[1, col].set_ylim(-1, 4)
-        for ax in axes[:, col]:
+    lengths = sorted({r["L"] for r in rows})
+    n = result["verdict"]["n_sigma"]
+    fig = Figure(figsize=(2.6 * len(rho0s) + 1.6, 2.3 * len(ESTIMATORS) + 0.6), layout="constrained")
+    axes = fig.subplots(len(ESTIMATORS), len(rho0s), sharex=True, squeeze=False)
+    for i, e in enumerate(ESTIMATORS):
+        for col, rho0 in enumerate(rho0s):
+            ax = axes[i, col]
+            _z_panel(ax, n, f"{LABELS[e]}, ρ0 = {rho0:g}")
+            for size, colour in zip(sizes if e != "background" else sizes[:1], _LENGTH_COLOURS):
+                sel = sorted((r for r in rows if r["rho0"] == rho0 and r["region_size_nominal"] == size),
+                             key=lambda r: r["L"])
+                ax.plot([r["L"] for r in sel], [r[f"z_{e}"] for r in sel], "-o", ms=3,
+                        color="k" if e == "background" else colour,
+                        label=(f"Δ = {size:g} cm" if e != "background" else "J(ρ0) = ρ0 v̄, any Δ")
+                        if col == 0 and (i == 0 or e == "background") else None)
             ax.set_xscale("log", base=2)
-            ax.set_xticks(sorted({r["L"] for r in rows}), [f"{L:g}" for L in sorted({r["L"] for r in rows})])
-    axes[0, 0].set_ylabel("z = (U − dj/dρ) / σ")
-    axes[1, 0].set_ylabel("U / (dj/dρ)")
-    fig.legend(loc="outside lower center", ncol=5, fontsize=7)
+            ax.set_xticks(lengths, [f"{L:g}" for L in lengths])
+            ax.set_yscale("symlog", linthresh=n)
+        axes[i, 0].set_ylabel("z = (U − dj/dρ) / σ")
+    for ax in axes[-1]:
+        ax.set_xlabel("tube length L (cm)")
+    fig.suptitle("Appendix: z against L, every region size Δ; rows: estimators of dj/dρ (conditional ⟨v|ρ⟩ = "
+                 "the paper's; errors in variables = slope corrected for the counting noise; instrument = "
+                 "ρ(t+τ) of the same region; J(ρ0) = ρ0 v̄ across the runs); grey: |z| ≤ "
+                 f"{n:g}", fontsize=9, wrap=True)
+    fig.legend(loc="outside right center", fontsize=8)
     return fig
 
 
@@ -106,7 +135,8 @@ def markdown(result: dict[str, Any]) -> str:
              f"U = dj/dρ counted as holding where |z| ≤ {n:g}. Full table: `kinetic_limit.csv`; figure: "
              "`kinetic_limit.png`.", ""]
     lines += result.get("conclusions", [])
-    lines += ["", "![z and U/(dj/dρ) against L and Δ](kinetic_limit.png)", "", "## The matrix", "",
+    lines += ["", "![z of U = dj/dρ against ρ0, regions of ≈ 1 cm, by estimator and tube length](kinetic_limit.png)",
+              "", "## The matrix", "",
              "| estimator of dj/dρ at ρ0 | holds (all L, Δ, ρ0) | holds at Δ ≈ 1 cm | by L (holds / rows) | median \\|z\\| |",
              "|---|---|---|---|---|"]
     for e, a in v["agreement"].items():
@@ -138,4 +168,6 @@ def markdown(result: dict[str, Any]) -> str:
         lines.append(f"| {c['L']:g} | {c['region_size']:.3g} | {c['chi2_dof_conditional']:.1f} "
                      f"| {c['chi2_dof_calibrated']:.1f} | {c['dof']} |")
     lines += [""] + _shape_lines(result["shape"])
+    lines += ["", "### Appendix: z against L for every region size", "",
+              "![z against L, every estimator and region size](kinetic_limit_appendix.png)"]
     return "\n".join(lines) + "\n"

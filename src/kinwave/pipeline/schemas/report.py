@@ -9,6 +9,16 @@ from typing import Any
 from kinwave.io.config_schema import at_least, non_empty, omittable, positive
 from kinwave.pipeline.schemas.base import Base
 from kinwave.pipeline.schemas.paper import Paper
+from kinwave.pipeline.schemas.verdict import Verdict
+
+
+@dataclass(frozen=True)
+class Within:
+    """A row's sampled range: the ``values`` (key path) whose ``counts`` reach ``min_count``."""
+
+    values: str = non_empty()
+    counts: str = non_empty()
+    min_count: float | str = omittable()   # a number, or the key path of one
 
 
 @dataclass(frozen=True)
@@ -25,6 +35,11 @@ class Row:
     paper_value: float | None = omittable()
     paper_error: float | None = at_least(0, omittable=True)
     paper_precision: float = positive(omittable=True)   # half a unit of the paper's last digit
+    paper_tolerance: str = non_empty(omittable=True)    # why a verdict stands without the paper's error bar
+    paper_value_key: str = non_empty(omittable=True)    # the paper's value read from the source (derived)
+    paper_error_key: str = non_empty(omittable=True)    # ... and its error
+    fit_quality: str = non_empty(omittable=True)        # key path of the chi2/dof shown with our value
+    within: Within = omittable()                         # no verdict outside the sampled range
     paper_quote: str = omittable()
     paper_where: str = omittable()
     config_keys: list[str] = non_empty(omittable=True)   # config entries shown beside the catalogue id
@@ -38,6 +53,14 @@ class Figure:
     name: str = non_empty()
     file: str = non_empty()
     paper: str = omittable()             # the paper's caption, or why the paper has none
+    headline: bool = omittable()         # shown with the summary instead of among the figures
+
+
+@dataclass(frozen=True)
+class Summary:
+    """report.summary: the outputs the summary's sentences are generated from, by name."""
+
+    sources: dict[str, str]
 
 
 @dataclass(frozen=True)
@@ -48,7 +71,8 @@ class Config(Base):
     seed: int = at_least(0)
     title: str = non_empty()
     intro: str = non_empty()
-    agreement_sigma: float = positive()  # "agrees": |difference| <= this x sigma
+    verdict: Verdict                     # the one verdict rule (conf/verdict.yaml)
+    summary: Summary
     rows: list[Row]
     figures: list[Figure]
     accuracy: dict[str, Any]             # free-form notes
