@@ -267,6 +267,33 @@ stages:
           cache: false
       - paper_figures/wave_sensitivity.png:
           cache: false
+  scale_hypotheses:
+    # Fig. 1 and Fig. 2 as each bookkeeping hypothesis of the factor 2 in U would print them.
+    cmd: python stages/scale_hypotheses.py out_dir=data/scale_hypotheses figures_dir=paper_figures
+    deps:
+      - stages/scale_hypotheses.py
+      - conf/scale_hypotheses.yaml
+      - conf/base
+      - conf/paper.yaml
+      - src/kinwave/__init__.py
+      - src/kinwave/numba_cache.py
+      - src/kinwave/analysis
+      - src/kinwave/studies
+      - src/kinwave/render
+      - src/kinwave/io
+      - src/kinwave/pipeline
+      - data/bin_fields/fields.h5
+      - paper_figures/flux_density.json
+      - paper_figures/wave_sensitivity.json
+    params:
+      - conf/scale_hypotheses.yaml:
+          - strips
+          - hypotheses
+    outs:
+      - paper_figures/scale_hypotheses.png:
+          cache: false
+      - paper_figures/scale_hypotheses.catalog.json:
+          cache: false
   md_speed_vs_error:
     # Velocity Verlet and Gear-5 on the paper scene at a range of dt: error three ways against cost,
     # the Pareto figure and the recommended integrator and dt per scene.
@@ -493,6 +520,8 @@ stages:
       - paper_figures/wave_sensitivity.json
       - paper_figures/eq3_across_runs.json
       - paper_figures/eq3_across_runs.png
+      - paper_figures/scale_hypotheses.png
+      - paper_figures/scale_hypotheses.catalog.json
     params:
       - conf/verdict.yaml:
           - agreement_sigma

@@ -276,9 +276,12 @@ figures:
   - name: "Bagnold continuum, Eq. (7)"
     file: paper_figures/bagnold_wave_speed.png
     paper: "Not a figure in the paper: Eqs. (6)-(7) are given without numbers."
-  - name: "Why our U differs: mass, integrator, window, method"
+  - name: "Why our U differs: mass, readings of the model, integrator, window, method"
     file: paper_figures/wave_sensitivity.png
     paper: "Beyond the paper (docs/wave_sensitivity.md)."
+  - name: "The factor 2 in U: Fig. 1 and Fig. 2 as each bookkeeping hypothesis would print them"
+    file: paper_figures/scale_hypotheses.png
+    paper: "Set beside the paper's Fig. 1 (band slopes, velocity scale) and Fig. 2 (flux scale) (docs/wave_sensitivity.md)."
   - name: "MD speed against error"
     file: paper_figures/md_speed_vs_error.png
     paper: "Beyond the paper: the paper used Gear-5 at dt = {ref:paper.md.dt.value} s without an error estimate."

@@ -18,7 +18,7 @@ def main(cfg: DictConfig, out: Outputs) -> None:
     from kinwave.pipeline import config_refs, plot_data, report
 
     declared = OmegaConf.to_container(OmegaConf.load(cfg.inputs.report_rows))
-    specs = config_refs.resolve({**declared, "paper": OmegaConf.to_container(cfg.paper)})["rows"]  # its {ref:paper...}
+    specs = config_refs.resolve({"rows": declared["rows"], "paper": OmegaConf.to_container(cfg.paper)})["rows"]  # their {ref:paper...}
     values = report.metrics(specs, _json(cfg.inputs.report)["rows"])  # type: ignore[arg-type]
     values |= report.key_metrics(OmegaConf.to_container(cfg.extra, resolve=True), project_root())  # type: ignore[arg-type]
     figs = Path(cfg.figures_dir)

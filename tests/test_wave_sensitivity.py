@@ -18,7 +18,8 @@ from kinwave import md
 from kinwave.io import catalog
 from kinwave.md import collision
 from kinwave.md.scene import Scene
-from kinwave.studies.wave_sensitivity import densest_track, study, variant_grains, variant_scene
+from kinwave.studies.wave_sensitivity import as_printed as ws_printed
+from kinwave.studies.wave_sensitivity import densest_track, flux_as_printed, study, variant_grains, variant_scene
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -152,3 +153,25 @@ def test_gear_c0_is_used_by_the_gear_loop():
     assert ends[1][1, 0] - ends[1][0, 0] == pytest.approx(ode.restitution * 100.0, abs=100.0 * 2 * grains.gamma_n * dt)
     with pytest.raises(ValueError, match="gear_c0"):
         md.run(start, tube, grains, dt=dt, n_steps=1, integrator="gear5", gear_c0=1.5)
+
+
+@pytest.mark.parametrize("stride, time_factor, velocity_factor", [(1, 1.0, 1.0), (2, 0.5, 1.0), (2, 0.5, 2.0)],
+                         ids=["as measured", "time-base slip", "half clock"])
+def test_fields_as_printed_double_the_band_speed_and_scale_only_what_the_hypothesis_scales(
+        stride, time_factor, velocity_factor):
+    """A band at 40 cm/s sampled every 5 ms, printed with every stride-th frame and its time x
+    time_factor, moves at 40 / time_factor cm/s per printed second whatever the stride: a time-base
+    slip and a half clock both double it; velocities and j scale by velocity_factor alone.
+    Tolerance 2 cm/s: the tracker's accuracy on this band (test above)."""
+    from kinwave.analysis import fields, waves
+    dt, n = 0.005, 15
+    rho = _band(800, n, 40.0, dt, np.random.default_rng(1))
+    f = fields.Fields(np.arange(800) * dt, rho, np.full_like(rho, -30.0), 15.0, 1.0)
+    printed = ws_printed(f, stride=stride, time_factor=time_factor, velocity_factor=velocity_factor, strips=300)
+    assert len(printed.times) == 300 and printed.sample_interval == pytest.approx(dt * stride * time_factor)
+    u = waves.track_peak(printed.density, printed.sample_interval, printed.region_length, max_lag=0.1,
+                         min_correlation=0.1).U
+    assert u == pytest.approx(40.0 / time_factor, abs=2.0)
+    assert np.all(printed.velocity == -30.0 * velocity_factor)
+    curve = flux_as_printed({"rho": [10.0], "j": [-300.0], "j_err": [5.0], "n": [60]}, velocity_factor)
+    assert curve == {"rho": [10.0], "j": [-300.0 * velocity_factor], "j_err": [5.0 * velocity_factor], "n": [60]}

@@ -59,6 +59,7 @@ def contrast_figure(few: dict[str, Any], many: dict[str, Any]) -> Figure:
     b.set_ylim(0, 1.1 * (many["two_w"] - many["m0"]))
     b.set_xlim(t[0], t[-1])
     b.set_xlabel(r"time t (units of R L / J$_0$)")
+    b.set_ylabel("M(t) - M(0) (units of R)")
     b.set_title(f"(b) N0 = {many['n0']}, {many['runs']} runs", fontsize=9)
     b.legend(fontsize=7, loc="upper left")
     return fig

@@ -30,30 +30,38 @@ def _space_time(fig: Figure, ax: Any, data: np.ndarray, extent: tuple[float, ...
     fig.colorbar(im, ax=ax, label=label, pad=0.01)
 
 
+def _empty_note(velocity: np.ndarray, colour: str) -> str:
+    """'; <colour>: empty' when some region is empty at some time (its velocity undefined), else ''."""
+    return f"; {colour}: empty" if np.isnan(velocity).any() else ""
+
+
 def fig1_grayscale(fields: Fields) -> Figure:
     """Paper's Fig. 1: (a) density, (b) velocity, one vertical strip of boxes per sample time, grey
     level proportional to the value as in the paper (white = 0, black = the largest density / the
     largest downward speed -v_y; the rare upward-moving regions, v_y > 0, are white; empty regions,
-    whose velocity is undefined, red), with time (s) and height (cm) axes and colour bars in units."""
+    whose velocity is undefined, red, named in the colour bar only when there are any), with time (s)
+    and height (cm) axes and colour bars in units."""
     fig = Figure(figsize=(9, 5.5), layout="constrained")
     axes = fig.subplots(2, 1, sharex=True)
     extent = _extent(fields)
     cmap = matplotlib.colormaps["gray_r"].with_extremes(bad="red")
+    empty = _empty_note(fields.velocity, "red")
     for ax, data, label in ((axes[0], fields.density, r"(a) density $\rho$ (cm$^{-2}$)"),
-                            (axes[1], -fields.velocity, r"(b) downward speed $-v_y$ (cm s$^{-1}$); red: empty")):
+                            (axes[1], -fields.velocity, r"(b) downward speed $-v_y$ (cm s$^{-1}$)" + empty)):
         _space_time(fig, ax, data, extent, cmap, label, vmin=0.0, vmax=float(np.nanmax(data)))
     axes[1].set_xlabel("time t (s)")
     return fig
 
 
 def fig1_color(fields: Fields) -> Figure:
-    """Fig. 1 in colour (density; signed mean v_y, y up), with time/height axes and colour bars."""
+    """Fig. 1 in colour (density; signed mean v_y, y up; empty regions white, named only when there
+    are any), with time/height axes and colour bars."""
     fig = Figure(figsize=(9, 5.5), layout="constrained")
     axes = fig.subplots(2, 1, sharex=True)
     extent = _extent(fields)
     for ax, data, cmap, label in (
         (axes[0], fields.density, "viridis", r"(a) density $\rho$ (cm$^{-2}$)"),
-        (axes[1], fields.velocity, "coolwarm", r"(b) mean $v_y$ (cm s$^{-1}$, y up); white: empty"),
+        (axes[1], fields.velocity, "coolwarm", r"(b) mean $v_y$ (cm s$^{-1}$, y up)" + _empty_note(fields.velocity, "white")),
     ):
         _space_time(fig, ax, data, extent, matplotlib.colormaps[cmap].with_extremes(bad="white"), label)
     axes[1].set_xlabel("time t (s)")
@@ -88,6 +96,39 @@ def fig2(result: dict[str, Any], *, min_samples: int) -> Figure:
     ax.set_xlabel(r"local density $\rho$ (cm$^{-2}$)")
     ax.set_ylabel(r"local flux $j = \rho\langle v\rangle$ (cm$^{-1}$ s$^{-1}$; y up, flow down: j < 0)")
     ax.legend(fontsize=7)
+    return fig
+
+
+def printed_as(variants: list[tuple[str, Fields, dict[str, list]]], *, min_samples: int,
+               paper_extremum_rho: float, title: str) -> Figure:
+    """Fig. 1 and Fig. 2 as the paper would print them under each hypothesis, one row each:
+    (a) density and (b) mean v_y strips on a shared time axis, (c) j(rho) on a shared flux axis,
+    so that band slopes, velocity scale and flux scale can be set beside the published figures.
+    ``variants``: (label, the fields as printed, the j(rho) curve as printed)."""
+    fig = Figure(figsize=(13, 2.6 * len(variants) + 0.6), layout="constrained")
+    axes = fig.subplots(len(variants), 3, squeeze=False, width_ratios=[2.2, 2.2, 1.4])
+    t_max = max(float(f.times[-1] + f.sample_interval) for _, f, _ in variants)
+    j_lim = max(max(abs(j) for j, n in zip(c["j"], c["n"]) if n >= min_samples) for _, _, c in variants) * 1.1
+    v_lo = min(float(np.nanmin(f.velocity)) for _, f, _ in variants)
+    v_hi = max(float(np.nanmax(f.velocity)) for _, f, _ in variants)
+    for row, (label, f, curve) in zip(axes, variants):
+        extent = _extent(f)
+        _space_time(fig, row[0], f.density, extent, matplotlib.colormaps["gray_r"], r"density $\rho$ (cm$^{-2}$)",
+                    vmin=0.0, vmax=float(np.nanmax(f.density)))
+        _space_time(fig, row[1], f.velocity, extent, matplotlib.colormaps["coolwarm"],
+                    r"mean $v_y$ (cm s$^{-1}$, y up)" + _empty_note(f.velocity, "white"), vmin=v_lo, vmax=v_hi)
+        for ax in row[:2]:
+            ax.set_xlim(0.0, t_max)
+            ax.set_xlabel("time t as printed (s)")
+        row[0].set_title(f"{label}: Fig. 1(a)", fontsize=8, loc="left")
+        row[1].set_title(f"Fig. 1(b); a strip every {f.sample_interval * 1e3:g} ms as printed", fontsize=8)
+        _curve(row[2], curve, min_samples, color="k")
+        row[2].axvline(paper_extremum_rho, color="gray", ls=":", lw=1)
+        row[2].set_ylim(-j_lim, 0.05 * j_lim)
+        row[2].set_title("Fig. 2 as printed", fontsize=8)
+        row[2].set_xlabel(r"local density $\rho$ (cm$^{-2}$)")
+        row[2].set_ylabel(r"j (cm$^{-1}$ s$^{-1}$)")
+    fig.suptitle(title, fontsize=10)
     return fig
 
 

@@ -139,9 +139,35 @@ def densest_track(density: np.ndarray, dt: float, region_length: float, *, smoot
     return DensestTrack(float(np.sum(sl * du) / du.sum()), sl, du, float(du.sum() / ((len(pos) - 1) * dt)))
 
 
+def _densest_or_none(density: np.ndarray, dt: float, region_length: float,
+                     densest: dict[str, Any]) -> DensestTrack | None:
+    """:func:`densest_track`, or None where no band lasts ``min_duration`` (a weak or forming
+    pattern: that block's densest-region U is then NaN, reported as n/a)."""
+    try:
+        return densest_track(density, dt, region_length, **densest)
+    except ValueError as exc:
+        if "no densest-region segment" not in str(exc):
+            raise
+        return None
+
+
+def _peak_or_nan(density: np.ndarray, dt: float, region_length: float, max_lag: float,
+                 min_correlation: float) -> float:
+    """U of the correlation peak (kinwave.analysis.waves.track_peak), or NaN where the peak fades
+    below ``min_correlation`` within two lags (no pattern to follow in that block or window)."""
+    try:
+        return waves.track_peak(density, dt, region_length, max_lag=max_lag, min_correlation=min_correlation).U
+    except ValueError as exc:
+        if "fell below min_correlation" not in str(exc):
+            raise
+        return float("nan")
+
+
 def _blockwise(values: list[float]) -> dict[str, Any]:
-    mean, err = waves.mean_and_error(np.asarray(values))
-    return {"U": float(mean), "U_err": float(err), "U_blocks": [float(v) for v in values]}
+    """Mean and error of the finite block estimates (NaN: that block had no pattern to follow)."""
+    finite = np.asarray([v for v in values if np.isfinite(v)])
+    mean, err = waves.mean_and_error(finite) if len(finite) >= 2 else (np.nan, np.nan)
+    return {"U": float(mean), "U_err": float(err), "U_blocks": [float(v) for v in finite]}
 
 
 def measure_run(f: fields.Fields, rho0: float, *, steady_cfg: dict[str, Any], n_blocks: int, max_lag: float,
@@ -154,16 +180,16 @@ def measure_run(f: fields.Fields, rho0: float, *, steady_cfg: dict[str, Any], n_
     dt, rl = kept.sample_interval, kept.region_length
     corr, dens, cover = [], [], []
     for sl in waves.blocks(len(kept.times), n_blocks):
-        corr.append(waves.track_peak(kept.density[sl], dt, rl, max_lag=max_lag,
-                                     min_correlation=min_correlation).U)
-        track = densest_track(kept.density[sl], dt, rl, **densest)
-        dens.append(track.U)
-        cover.append(track.coverage)
+        corr.append(_peak_or_nan(kept.density[sl], dt, rl, max_lag, min_correlation))
+        track = _densest_or_none(kept.density[sl], dt, rl, densest)
+        dens.append(float("nan") if track is None else track.U)
+        cover.append(0.0 if track is None else track.coverage)
     transient = []
     for t0, t1 in transient_windows:
         w = f.window(t0, t1)
-        u_corr = waves.track_peak(w.density, dt, rl, max_lag=transient_max_lag, min_correlation=min_correlation).U
-        u_dens = densest_track(w.density, dt, rl, **densest).U
+        u_corr = _peak_or_nan(w.density, dt, rl, transient_max_lag, min_correlation)
+        track = _densest_or_none(w.density, dt, rl, densest)
+        u_dens = float("nan") if track is None else track.U
         transient.append({"window": [t0, t1], "U_correlation": u_corr, "U_densest": u_dens,
                           "v_mean": float(w.centre_of_mass_velocity().mean())})
     v = kept.centre_of_mass_velocity()
@@ -179,12 +205,18 @@ def measure_run(f: fields.Fields, rho0: float, *, steady_cfg: dict[str, Any], n_
             "flux": curve.as_dict()}
 
 
+def _pooled_or_nan(estimates: list[dict[str, Any]]) -> dict[str, float]:
+    """kinwave.analysis.pooling.pooled_speed, NaN with fewer than two finite (seed, block) estimates."""
+    if sum(len(e["U_blocks"]) for e in estimates) < 2:
+        return {"U": float("nan"), "U_err": float("nan")}
+    return pooling.pooled_speed(estimates)
+
+
 def pool_point(runs: list[dict[str, Any]], rho0: float, *, half_width: float, min_samples: int) -> dict[str, Any]:
     """One (variant, rho0) point from its seeds: U by both methods from all (seed, block) estimates,
     the mean flow velocity (seed mean, error from the per-seed errors), dj/drho from the pooled
     j(rho), and the early-window speeds (mean and seed-to-seed error)."""
-    corr = pooling.pooled_speed([r["correlation"] for r in runs])
-    dens = pooling.pooled_speed([r["densest"] for r in runs])
+    corr, dens = (_pooled_or_nan([r[k] for r in runs]) for k in ("correlation", "densest"))
     v = np.array([r["v_mean"] for r in runs])
     v_err = np.array([r["v_mean_err"] for r in runs])
     curve = pooling.pool_curves([r["flux"] for r in runs])
@@ -223,8 +255,8 @@ def paper_scale(points: dict[str, dict[str, Any]], paper_u: dict[str, list[float
                 sigma: float) -> dict[str, Any]:
     """Is the paper's U ``factor`` times ours, uniformly, with the zero of U where the paper's is?
 
-    ``ratios``: s = U_paper / U at each rho0 (errors propagated from both). ``fit``: the one factor
-    s of U_paper = s U (kinwave.studies.shape_vs_scale.scale_fit) with ``s_err_scaled`` = s_err x
+    ``ratios``: s = U_paper / U at each rho0 (errors propagated from both). ``fit``: over the
+    densities with a finite U (``fitted``), the one factor s of U_paper = s U (kinwave.studies.shape_vs_scale.scale_fit) with ``s_err_scaled`` = s_err x
     sqrt(chi2/dof) where chi2/dof > 1, and each point's residual z = (U_paper - s U) / combined
     error. ``zero``/``paper_zero``: where U changes sign, ours and the paper's (:func:`zero_of_u`).
     Verdicts, each by one rule, agreement within ``sigma`` combined errors: ``uniform`` (every
@@ -234,14 +266,14 @@ def paper_scale(points: dict[str, dict[str, Any]], paper_u: dict[str, list[float
         up, ue = paper_u[key]
         s = up / p["U"]
         ratios[key] = {"s": s, "s_err": abs(s) * float(np.hypot(ue / up, p["U_err"] / p["U"]))}
-    ours = {k: (p["U"], p["U_err"]) for k, p in points.items()}
-    paper = {k: tuple(paper_u[k]) for k in points}
-    out: dict[str, Any] = {"ratios": ratios}
-    if len(points) >= 2:
-        fit = shape_vs_scale.scale_fit([paper[k] for k in points], [ours[k] for k in points])
+    ours = {k: (p["U"], p["U_err"]) for k, p in points.items() if np.isfinite(p["U"]) and np.isfinite(p["U_err"])}
+    paper = {k: tuple(paper_u[k]) for k in ours}
+    out: dict[str, Any] = {"ratios": ratios, "fitted": list(ours)}
+    if len(ours) >= 2:
+        fit = shape_vs_scale.scale_fit([paper[k] for k in ours], [ours[k] for k in ours])
         fit["s_err_scaled"] = fit["s_err"] * float(np.sqrt(max(1.0, fit["chi2_dof"])))
         fit["residual_z"] = {k: float((paper[k][0] - fit["s"] * ours[k][0])
-                                      / np.hypot(paper[k][1], fit["s"] * ours[k][1])) for k in points}
+                                      / np.hypot(paper[k][1], fit["s"] * ours[k][1])) for k in ours}
         out["fit"] = fit
         out["uniform"] = bool(max(abs(z) for z in fit["residual_z"].values()) <= sigma)
         out["times_factor_z"] = float((fit["s"] - factor) / fit["s_err_scaled"])
@@ -301,3 +333,27 @@ def _measured_run(task: tuple[dict[str, Any], float, int], *, scene: Scene, fiel
     """One run of :func:`study` (variant, rho0, seed), simulated and measured."""
     variant, rho0, seed = task
     return measure_run(simulate(scene, rho0, seed, variant=variant, **fields_cfg), rho0, **measure)
+
+
+def as_printed(f: fields.Fields, *, stride: int, time_factor: float, velocity_factor: float,
+               strips: int) -> fields.Fields:
+    """Fig. 1's fields as the paper would print them under a bookkeeping hypothesis: every
+    ``stride``-th frame, its time x ``time_factor`` and every velocity x ``velocity_factor``, the
+    first ``strips`` frames. A time-base slip (frames 10 ms apart labelled 5 ms): stride 2, time x 1/2,
+    velocities as measured (the MD's own clock); a clock at half its label: stride 2, time x 1/2,
+    velocity x 2. Either doubles the apparent band speed; only the second doubles v and j."""
+    if stride < 1 or not time_factor > 0 or not velocity_factor > 0 or strips < 2:
+        raise ValueError(f"stride >= 1, time_factor > 0, velocity_factor > 0, strips >= 2 needed, got "
+                         f"{stride}, {time_factor}, {velocity_factor}, {strips}")
+    keep = slice(0, stride * strips, stride)
+    if len(f.times[keep]) < strips:
+        raise ValueError(f"the fields hold {len(f.times)} frames, {stride * strips} needed for {strips} strips")
+    return dataclasses.replace(f, times=(f.times[keep] - f.times[0]) * time_factor, counts=f.counts[keep],
+                               velocity=f.velocity[keep] * velocity_factor)
+
+
+def flux_as_printed(curve: dict[str, list[float]], velocity_factor: float) -> dict[str, list[float]]:
+    """Fig. 2's j(rho) under a hypothesis that multiplies every velocity by ``velocity_factor``
+    (j = rho v: j and its error scale alike; rho and the sample counts do not)."""
+    return {**curve, "j": [j * velocity_factor for j in curve["j"]],
+            "j_err": [e * velocity_factor for e in curve["j_err"]]}
