@@ -34,7 +34,8 @@ def tiny(tmp_path_factory) -> tuple[Path, dict]:
 
 def test_outputs_one_row_per_length_size_and_density(tiny):
     out, res = tiny
-    for name in ("kinetic_limit.json", "kinetic_limit.csv", "kinetic_limit.md", "kinetic_limit.png"):
+    for name in ("kinetic_limit.json", "kinetic_limit.csv", "kinetic_limit.md", "kinetic_limit.png",
+                 "kinetic_limit_appendix.png"):
         assert (out / name).is_file() and catalog.entry_for(out / name, out) is not None
     rows = list(csv.DictReader((out / "kinetic_limit.csv").open()))
     assert sorted((float(r["region_size"]), float(r["rho0"])) for r in rows) == \

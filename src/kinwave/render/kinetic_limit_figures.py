@@ -34,11 +34,18 @@ ESTIMATORS = ("conditional", "eiv", "iv", "background")
 _LENGTH_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
 
 
-def _z_panel(ax: Any, n_sigma: float, title: str) -> None:
-    """The band |z| <= n_sigma where U = dj/drho counts as holding, a zero line and a title."""
-    ax.axhspan(-n_sigma, n_sigma, color="0.85", zorder=0, label=f"|z| ≤ {n_sigma:g}: U = dj/dρ holds")
+_Z_TICKS = (-40, -10, -2, 0, 2, 10, 40)
+
+
+def _z_panel(ax: Any, n_sigma: float, title: str, *, labelled: bool) -> None:
+    """The band |z| <= n_sigma where U = dj/drho counts as holding (named in the legend once, when
+    ``labelled``), a zero line, a title, and z on a scale linear within the band, logarithmic beyond."""
+    ax.axhspan(-n_sigma, n_sigma, color="0.85", zorder=0,
+               label=f"|z| ≤ {n_sigma:g}: U = dj/dρ holds" if labelled else None)
     ax.axhline(0.0, color="0.5", lw=0.6)
     ax.set_title(title, fontsize=9)
+    ax.set_yscale("symlog", linthresh=n_sigma)
+    ax.set_yticks(_Z_TICKS, [f"{t:g}" for t in _Z_TICKS])
 
 
 def figure(result: dict[str, Any]) -> Figure:
@@ -50,13 +57,12 @@ def figure(result: dict[str, Any]) -> Figure:
     fig = Figure(figsize=(12.0, 3.6), layout="constrained")
     axes = fig.subplots(1, len(ESTIMATORS), sharex=True, squeeze=False)[0]
     for ax, e in zip(axes, ESTIMATORS):
-        _z_panel(ax, n, LABELS[e])
+        _z_panel(ax, n, LABELS[e], labelled=e == ESTIMATORS[0])
         for L, colour in zip(lengths, _LENGTH_COLOURS):
             sel = sorted((r for r in rows if r["L"] == L), key=lambda r: r["rho0"])
             ax.plot([r["rho0"] for r in sel], [r[f"z_{e}"] for r in sel], "-o", ms=3, color=colour,
                     label=f"L = {L:g} cm" if e == ESTIMATORS[0] else None)
         ax.set_xlabel("mean density ρ0 (cm⁻²)")
-        ax.set_yscale("symlog", linthresh=n)
     axes[0].set_ylabel("z = (U − dj/dρ) / σ")
     fig.suptitle("Eq. (3), U = dj/dρ, in regions of ≈ 1 cm: z by estimator of dj/dρ (grey: holds)", fontsize=10)
     fig.legend(loc="outside right center", fontsize=8)
@@ -78,7 +84,7 @@ def appendix_figure(result: dict[str, Any]) -> Figure:
     for i, e in enumerate(ESTIMATORS):
         for col, rho0 in enumerate(rho0s):
             ax = axes[i, col]
-            _z_panel(ax, n, f"{LABELS[e]}, ρ0 = {rho0:g}")
+            _z_panel(ax, n, f"ρ0 = {rho0:g} cm⁻²" if i == 0 else "", labelled=i == 0 and col == 0)
             for size, colour in zip(sizes if e != "background" else sizes[:1], _LENGTH_COLOURS):
                 sel = sorted((r for r in rows if r["rho0"] == rho0 and r["region_size_nominal"] == size),
                              key=lambda r: r["L"])
@@ -88,14 +94,13 @@ def appendix_figure(result: dict[str, Any]) -> Figure:
                         if col == 0 and (i == 0 or e == "background") else None)
             ax.set_xscale("log", base=2)
             ax.set_xticks(lengths, [f"{L:g}" for L in lengths])
-            ax.set_yscale("symlog", linthresh=n)
-        axes[i, 0].set_ylabel("z = (U − dj/dρ) / σ")
+        axes[i, 0].set_ylabel(f"{LABELS[e]}\nz = (U − dj/dρ) / σ", fontsize=8)
     for ax in axes[-1]:
         ax.set_xlabel("tube length L (cm)")
-    fig.suptitle("Appendix: z against L, every region size Δ; rows: estimators of dj/dρ (conditional ⟨v|ρ⟩ = "
-                 "the paper's; errors in variables = slope corrected for the counting noise; instrument = "
-                 "ρ(t+τ) of the same region; J(ρ0) = ρ0 v̄ across the runs); grey: |z| ≤ "
-                 f"{n:g}", fontsize=9, wrap=True)
+    fig.suptitle("Appendix: z of U = dj/dρ against the tube length L for every region size Δ. Rows: the estimator "
+                 "of dj/dρ: conditional ⟨v|ρ⟩, the paper's; errors in variables, the regression slope corrected\nfor "
+                 "the counting noise; instrument, the slope against ρ(t+τ) of the same region; homogeneous "
+                 f"J(ρ0) = ρ0 v̄ across the runs (v̄: mean flow velocity). Grey: |z| ≤ {n:g}.", fontsize=9)
     fig.legend(loc="outside right center", fontsize=8)
     return fig
 
