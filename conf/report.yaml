@@ -95,7 +95,7 @@ rows:
     paper_quote: ref:paper.waves.U_zero_rho.quote
     paper_where: ref:paper.waves.U_zero_rho.where
     config_keys: [fields_file]
-    note: "The paper's \u2248 15 is where its U changes sign, without an error bar; the measured j(rho) itself peaks near jamming, far from both parabolas below."
+    note: "The paper's \u2248 15 is where its U changes sign, without an error bar; the measured j(rho) itself peaks at a higher density than both parabolas below."
   - quantity: "Density of the flux extremum from the parabola of Eq. (7) fitted to j(rho) (Fig. 2; long average)"
     source: paper_figures/flux_density.json
     value: extremum_rho

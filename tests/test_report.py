@@ -202,7 +202,7 @@ def test_summary_sentences_of_the_fine_grid_follow_its_output():
     assert "no density shows both branches" in summary.transition([], src, SIGMA)
     assert "not produced yet" in summary.eq3_runs([], {}, SIGMA)
     del src["eq3_across_runs"]["U_zero"]
-    assert "lacks 'U_zero'" in summary.sentences([], src, SIGMA)["new"][2]
+    assert summary.sentences([], src, SIGMA)["new"][2] == "Eq. (3) across runs: the output lacks 'U_zero'."
 
 
 def _sensitivity(s: float, s_err: float, chi2_dof: float, explains: bool = False) -> dict:

@@ -157,7 +157,7 @@ def finite_size(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
             (u, e), (w, f) = by_l[15.0], by_l[longest]
             z = abs(u - w) / math.hypot(e, f)
             if z > sigma:
-                parts.append(f"{format_pm(u, e)} against {format_pm(w, f)} at rho0 = {rho0:g} ({z:.1f} sigma)")
+                parts.append(f"{format_pm(u, e)} against {format_pm(w, f)} at rho0 = {rho0:g} ({z:.1f} \u03c3)")
     if not parts:
         return f"The finite-size effect: U in the paper's tube (L = 15) agrees with L = {longest:g} at every rho0."
     return (f"The finite-size effect: the paper's tube (L = 15 cm) is not a long tube: U = " + "; ".join(parts)
@@ -191,10 +191,15 @@ def eq3_runs(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
             f"({zero_text}), the paper's U at about {eq3['paper_U_zero']:g}.")
 
 
-SENTENCES: dict[str, list[Callable[[list[Row], dict[str, Any], float], str]]] = {
-    "reproduced": [interfaces, waves, flux_shape, lammps],
-    "not reproduced": [scale, zero, extremum, eq3_paper],
-    "new": [finite_size, transition, eq3_runs],
+Sentence = Callable[[list[Row], dict[str, Any], float], str]
+# head -> (topic, sentence); the topic names a sentence whose output lacks a key
+SENTENCES: dict[str, list[tuple[str, Sentence]]] = {
+    "reproduced": [("The interface model", interfaces), ("Density waves", waves),
+                   ("The flux-density relation", flux_shape), ("The MD against LAMMPS", lammps)],
+    "not reproduced": [("The size of U", scale), ("The zero of U", zero), ("The flux extremum", extremum),
+                       ("Eq. (3) with the paper's estimator", eq3_paper)],
+    "new": [("The finite-size effect", finite_size), ("The transition between flow branches", transition),
+            ("Eq. (3) across runs", eq3_runs)],
 }
 
 
@@ -217,13 +222,13 @@ def load_sources(sources: dict[str, str], root: Path) -> dict[str, Any]:
 def sentences(rows: list[Row], src: dict[str, Any], sigma: float) -> dict[str, list[str]]:
     """Every sentence under its head; a sentence whose output lacks a key says which."""
     out: dict[str, list[str]] = {}
-    for head, funcs in SENTENCES.items():
+    for head, items in SENTENCES.items():
         out[head] = []
-        for f in funcs:
+        for topic, f in items:
             try:
                 out[head].append(f(rows, src, sigma))
             except (KeyError, TypeError, ValueError, IndexError) as exc:
-                out[head].append(f"{(f.__doc__ or f.__name__).split(':')[0]}: the output lacks {exc}.")
+                out[head].append(f"{topic}: the output lacks {exc}.")
     return out
 
 
