@@ -26,7 +26,8 @@ def main(cfg: DictConfig, out: Outputs) -> None:
             for spec in OmegaConf.to_container(cfg.rows, resolve=True)]  # type: ignore[union-attr]
     figures = [report.build_figure(spec, root) for spec in OmegaConf.to_container(cfg.figures, resolve=True)]  # type: ignore[union-attr]
     sections = [report.section(root / p) for p in cfg.get("sections", [])]
-    said = summary.sentences(rows, summary.load_sources(dict(cfg.summary.sources), root), sigma)
+    sources = dict(cfg.summary.sources)
+    said = summary.sentences(rows, summary.load_sources(sources, root), sigma, sources)
     count = summary.tally(rows)
     out.text(figs / "REPORT.md", report.markdown(cfg.title, cfg.intro, rows, figures, figs, sections,
                                                  summary.markdown(rows, said)))

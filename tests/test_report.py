@@ -200,7 +200,8 @@ def test_summary_sentences_of_the_fine_grid_follow_its_output():
     src["eq3_across_runs"]["dJ_zero"]["value"] = 17.8
     assert "2 of 2 densities" in summary.eq3_runs([], src, SIGMA) and "agrees" in summary.eq3_runs([], src, SIGMA)
     assert "no density shows both branches" in summary.transition([], src, SIGMA)
-    assert "not produced yet" in summary.eq3_runs([], {}, SIGMA)
+    assert summary.sentences([], {}, SIGMA, {"eq3_across_runs": "eq3.json"})["new"][2] == \
+        "Eq. (3) across runs: eq3.json not produced yet."
     del src["eq3_across_runs"]["U_zero"]
     assert summary.sentences([], src, SIGMA)["new"][2] == "Eq. (3) across runs: the output lacks 'U_zero'."
 

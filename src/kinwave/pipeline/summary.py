@@ -37,6 +37,16 @@ def _z_text(value: float, error: float, other: float, other_error: float, sigma:
     return verdict(value, error, other, other_error, sigma)[1]
 
 
+class NotProduced(Exception):
+    """An output a sentence needs is not there (yet)."""
+
+
+def _need(src: dict[str, Any], name: str) -> Any:
+    if name not in src:
+        raise NotProduced(name)
+    return src[name]
+
+
 def _row(rows: list[Row], starts: str) -> Row | None:
     return next((r for r in rows if r.quantity.startswith(starts)), None)
 
@@ -53,9 +63,7 @@ def interfaces(rows: list[Row], _src: dict[str, Any], sigma: float) -> str:
 
 def waves(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
     """Reproduced: density waves whose speed U is not the flow's v_mean and changes sign with rho0."""
-    sweep, sens = src.get("wave_velocity"), src.get("wave_sensitivity")
-    if sweep is None or sens is None:
-        return "Density waves: wave_velocity.csv or wave_sensitivity.json not produced yet."
+    sweep, sens = _need(src, "wave_velocity"), _need(src, "wave_sensitivity")
     pts = sorted((float(r["rho0"]), float(r["U"]), float(r["U_err"])) for r in sweep)
     (r_lo, u_lo, e_lo), (r_hi, u_hi, e_hi) = pts[0], pts[-1]
     base = sens["variants"]["baseline"]
@@ -70,9 +78,7 @@ def waves(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
 
 def flux_shape(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
     """Reproduced (or not): a traffic-like j(rho), |j| largest inside the sampled range."""
-    flux = src.get("flux_density")
-    if flux is None:
-        return "The flux-density relation: flux_density.json not produced yet."
+    flux = _need(src, "flux_density")
     c = flux["long"]
     pts = [(r, abs(j), e) for r, j, e, n in zip(c["rho"], c["j"], c["j_err"], c["n"]) if n >= flux["min_samples"]]
     top = max(pts, key=lambda p: p[1])
@@ -93,9 +99,7 @@ def lammps(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
 
 def scale(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
     """Not reproduced: |U|, the paper's U a uniform multiple s of ours; and the readings of the model."""
-    sens = src.get("wave_sensitivity")
-    if sens is None or "fit" not in sens["paper_scale"].get("baseline", {}):
-        return "The size of U: wave_sensitivity.json (with a scale fit) not produced yet."
+    sens = _need(src, "wave_sensitivity")
     fit = sens["paper_scale"]["baseline"]["fit"]
     scaled = f"error scaled by sqrt(chi2/dof) = sqrt({fit['chi2_dof']:.1f})" if fit["chi2_dof"] > 1 else \
         f"chi2/dof = {fit['chi2_dof']:.1f}"
@@ -110,9 +114,7 @@ def scale(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
 
 def zero(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
     """Not reproduced: where U changes sign, ours against the paper's (both interpolated)."""
-    sens = src.get("wave_sensitivity")
-    if sens is None:
-        return "The zero of U: wave_sensitivity.json not produced yet."
+    sens = _need(src, "wave_sensitivity")
     b = sens["paper_scale"]["baseline"]
     text = _z_text(b["zero"], b["zero_err"], b["paper_zero"], b["paper_zero_err"], sigma)
     return (f"The zero of U: ours at rho0 = {format_pm(b['zero'], b['zero_err'])}, the paper's at "
@@ -121,9 +123,7 @@ def zero(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
 
 def extremum(rows: list[Row], src: dict[str, Any], sigma: float) -> str:
     """Not reproduced: the density of the flux extremum, measured curve and parabola, against the paper's."""
-    flux = src.get("flux_density")
-    if flux is None:
-        return "The flux extremum: flux_density.json not produced yet."
+    flux = _need(src, "flux_density")
     fit = flux["fit_long"]
     return (f"The flux extremum: the measured j(rho) is largest at rho = "
             f"{format_pm(flux['extremum_rho_curve'], flux['extremum_rho_curve_err'])}, the parabola of Eq. (7) "
@@ -134,9 +134,7 @@ def extremum(rows: list[Row], src: dict[str, Any], sigma: float) -> str:
 
 def eq3_paper(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
     """Not reproduced: U = dj/drho with the paper's estimator (the slope of the measured j(rho))."""
-    sweep = src.get("wave_velocity")
-    if sweep is None:
-        return "Eq. (3) with the paper's estimator: wave_velocity.csv not produced yet."
+    sweep = _need(src, "wave_velocity")
     zs = [(float(r["rho0"]), float(r["z_kinetic"])) for r in sweep if r.get("z_kinetic") not in ("", None)]
     held = [r for r, z in zs if abs(z) <= sigma]
     return (f"Eq. (3) with the paper's estimator (U against the slope dj/drho of the measured j(rho)): it holds at "
@@ -145,9 +143,7 @@ def eq3_paper(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
 
 def finite_size(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
     """New: the paper's tube (L = 15) against the longest tube, regions of about 1 cm."""
-    kl = src.get("kinetic_limit")
-    if kl is None:
-        return "The finite-size effect: kinetic_limit.csv not produced yet."
+    kl = _need(src, "kinetic_limit")
     one = [r for r in kl if abs(float(r["region_size"]) - 1.0) < 0.2]
     longest = max(float(r["L"]) for r in one)
     parts = []
@@ -166,9 +162,7 @@ def finite_size(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
 
 def transition(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
     """New: the jump of the homogeneous flux J(rho0) between two branches (eq3_across_runs.json)."""
-    eq3 = src.get("eq3_across_runs")
-    if eq3 is None:
-        return "The transition between flow branches: eq3_across_runs.json not produced yet."
+    eq3 = _need(src, "eq3_across_runs")
     t = eq3["transition"]
     branch = ", ".join(f"{k}: {v}" for k, v in t["paper_scene_branch"].items())
     return (f"A transition between flow branches: the homogeneous flux J = rho0 v_mean jumps from "
@@ -180,9 +174,7 @@ def transition(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
 
 def eq3_runs(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
     """New: U = dJ/drho0 across runs on the fine grid, and the zeros of U and dJ/drho0."""
-    eq3 = src.get("eq3_across_runs")
-    if eq3 is None:
-        return "Eq. (3) across runs on a fine density grid: eq3_across_runs.json not produced yet."
+    eq3 = _need(src, "eq3_across_runs")
     u0, d0 = eq3["U_zero"], eq3["dJ_zero"]
     zero_text = _z_text(u0["value"], u0["error"], d0["value"], d0["error"], eq3["agreement_sigma"])
     return (f"Eq. (3) across runs (U against dJ/drho0 of the homogeneous flux, fine grid): it holds at "
@@ -219,14 +211,19 @@ def load_sources(sources: dict[str, str], root: Path) -> dict[str, Any]:
     return out
 
 
-def sentences(rows: list[Row], src: dict[str, Any], sigma: float) -> dict[str, list[str]]:
-    """Every sentence under its head; a sentence whose output lacks a key says which."""
+def sentences(rows: list[Row], src: dict[str, Any], sigma: float,
+              files: dict[str, str] | None = None) -> dict[str, list[str]]:
+    """Every sentence under its head; a sentence whose output is missing (``files``: its path by
+    name) or lacks a key says so."""
+    files = files or {}
     out: dict[str, list[str]] = {}
     for head, items in SENTENCES.items():
         out[head] = []
         for topic, f in items:
             try:
                 out[head].append(f(rows, src, sigma))
+            except NotProduced as exc:
+                out[head].append(f"{topic}: {files.get(str(exc), str(exc))} not produced yet.")
             except (KeyError, TypeError, ValueError, IndexError) as exc:
                 out[head].append(f"{topic}: the output lacks {exc}.")
     return out
