@@ -277,6 +277,8 @@ stages:
       - conf/paper.yaml
       - src/kinwave/__init__.py
       - src/kinwave/numba_cache.py
+      - src/kinwave/workers.py
+      - src/kinwave/md
       - src/kinwave/analysis
       - src/kinwave/studies
       - src/kinwave/render
