@@ -83,7 +83,7 @@ def plot(result: dict[str, Any]) -> Figure:
     """U (both methods) and dj/drho per variant at each rho0, with the paper's U as a band."""
     keys = list(next(iter(result["variants"].values())).keys())
     names = list(result["variants"])
-    fig = Figure(figsize=(4.2 * len(keys), 3.8), layout="constrained")
+    fig = Figure(figsize=(4.2 * len(keys), 4.6), layout="constrained")
     axes = fig.subplots(1, len(keys), squeeze=False)
     x = np.arange(len(names))
     for ax, key in zip(axes[0], keys):
@@ -96,7 +96,7 @@ def plot(result: dict[str, Any]) -> Figure:
         pu, pe = result["paper_U"][key]
         ax.axhspan(pu - pe, pu + pe, color="0.8", label="paper U (cm/s)")
         ax.axhline(0, color="k", lw=0.5)
-        ax.set_xticks(x, names, rotation=20, fontsize=8)
+        ax.set_xticks(x, names, rotation=60, ha="right", rotation_mode="anchor", fontsize=8)
         ax.set_title(f"rho0 = {key} cm$^{{-2}}$", fontsize=9)
         ax.set_ylabel("cm s$^{-1}$")
     axes[0][0].legend(fontsize=7)
