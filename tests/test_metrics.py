@@ -120,7 +120,7 @@ def test_metrics_stage_writes_the_report_numbers_and_the_plot_tables(tmp_path):
     rows = {r["quantity"]: r for r in json.loads((FIGS / "REPORT.json").read_text())["rows"]}
     paper = OmegaConf.to_container(OmegaConf.load(ROOT / "conf" / "paper.yaml"))
     declared = OmegaConf.to_container(OmegaConf.load(ROOT / "conf" / "report.yaml"))
-    specs = config_refs.resolve({**declared, "paper": paper})["rows"]   # as the metrics stage reads them
+    specs = config_refs.resolve({"rows": declared["rows"], "paper": paper})["rows"]   # as the metrics stage reads them
     assert len(metrics) == 3 * len(specs) + 4  # value, _err, _z per row; the initial slope's four
     u = next(s for s in specs if s.get("where") == {"rho0": 22.5} and s["value"] == "U")
     assert metrics["wave_velocity.U[rho0=22.5]"] == rows[u["quantity"]]["value"]
