@@ -233,6 +233,8 @@ def test_summary_sentence_of_the_flux_says_whether_it_is_traffic_like():
     assert "is traffic-like" in summary.flux_shape([], src, SIGMA) and "650.0 ± 5.0" in summary.flux_shape([], src, SIGMA)
     curve["j"] = [-400, -500, -600, -700]  # |j| still rising at the densest sampled rho
     assert "is not traffic-like" in summary.flux_shape([], src, SIGMA)
+    curve["j"] = [-700, -600, -500, -400]  # |j| largest at the most dilute sampled rho
+    assert "is not traffic-like" in summary.flux_shape([], src, SIGMA)
 
 
 def test_summary_sentence_of_the_tube_length():
