@@ -217,6 +217,7 @@ stages:
     deps:
       - stages/wave_sensitivity.py
       - conf/wave_sensitivity.yaml
+      - conf/verdict.yaml
       - conf/md_sweep.yaml
       - conf/md_run.yaml
       - conf/analysis
@@ -243,6 +244,9 @@ stages:
           - densest
           - flux_n_blocks
           - slope
+          - scale
+      - conf/verdict.yaml:
+          - agreement_sigma
       - conf/md_run.yaml:
           - sample_interval
           - dt
@@ -262,6 +266,35 @@ stages:
       - paper_figures/wave_sensitivity.md:
           cache: false
       - paper_figures/wave_sensitivity.png:
+          cache: false
+  scale_hypotheses:
+    # Fig. 1 and Fig. 2 as each bookkeeping hypothesis of the factor 2 in U would print them.
+    cmd: python stages/scale_hypotheses.py out_dir=data/scale_hypotheses figures_dir=paper_figures
+    deps:
+      - stages/scale_hypotheses.py
+      - conf/scale_hypotheses.yaml
+      - conf/base
+      - conf/paper.yaml
+      - src/kinwave/__init__.py
+      - src/kinwave/numba_cache.py
+      - src/kinwave/workers.py
+      - src/kinwave/md
+      - src/kinwave/analysis
+      - src/kinwave/studies
+      - src/kinwave/render
+      - src/kinwave/io
+      - src/kinwave/pipeline
+      - data/bin_fields/fields.h5
+      - paper_figures/flux_density.json
+      - paper_figures/wave_sensitivity.json
+    params:
+      - conf/scale_hypotheses.yaml:
+          - strips
+          - hypotheses
+    outs:
+      - paper_figures/scale_hypotheses.png:
+          cache: false
+      - paper_figures/scale_hypotheses.catalog.json:
           cache: false
   md_speed_vs_error:
     # Velocity Verlet and Gear-5 on the paper scene at a range of dt: error three ways against cost,
@@ -445,6 +478,8 @@ stages:
           cache: false
       - paper_figures/kinetic_limit.png:
           cache: false
+      - paper_figures/kinetic_limit_appendix.png:
+          cache: false
       - paper_figures/kinetic_limit.catalog.json:
           cache: false
   report:
@@ -453,6 +488,7 @@ stages:
     deps:
       - stages/report.py
       - conf/report.yaml
+      - conf/verdict.yaml
       - conf/base
       - src/kinwave/__init__.py
       - src/kinwave/numba_cache.py
@@ -480,9 +516,16 @@ stages:
       - paper_figures/bin_fields.catalog.json
       - paper_figures/kinetic_limit.md
       - paper_figures/kinetic_limit.png
+      - paper_figures/kinetic_limit_appendix.png
+      - paper_figures/kinetic_limit.csv
       - paper_figures/kinetic_limit.catalog.json
+      - paper_figures/wave_sensitivity.json
+      - paper_figures/eq3_across_runs.json
+      - paper_figures/eq3_across_runs.png
+      - paper_figures/scale_hypotheses.png
+      - paper_figures/scale_hypotheses.catalog.json
     params:
-      - conf/report.yaml:
+      - conf/verdict.yaml:
           - agreement_sigma
     outs:
       - paper_figures/REPORT.md:

@@ -1,18 +1,24 @@
 """How the measured wave velocity U(rho0) depends on what the paper leaves open (Lee & Leibig 1994,
-paragraph after Eq. (3): "(10.0, -41 +- 2) ... (22.5, 113.0 +- 4)").
+paragraph after Eq. (3): "(10.0, -41 +- 2), (15.0, 5 +- 9), (18.7, 12 +- 11) and (22.5, 113.0 +- 4)").
 
-Four things are varied, one at a time, about our default scene (conf/md_run.yaml):
+Each variant changes the baseline scene (conf/md_run.yaml) in what it names, at the paper's four
+densities:
 
 1. the disc mass m (not given in the paper). In Eqs. (1a)-(1b) the damping is gamma m_e, so m enters
    only through k_n / m: a heavier disc has longer, deeper, more dissipative contacts;
-2. the integrator (the paper's fifth-order predictor-corrector ``gear5`` vs velocity ``verlet``);
-3. the measurement window: the steady state (kinwave.analysis.steady) vs the pattern as it forms, in short
+2. readings of the stated model: both damping constants gamma_n, gamma_s scaled; the damping of a
+   disc-disc contact on the disc mass m instead of the reduced mass m/2; the wall's effective mass
+   m/2 or 2m instead of m; Gear-5's corrector coefficient c_0 = 3/16 (for forces of the position
+   alone) instead of 3/20; the time step;
+3. the integrator (the paper's fifth-order predictor-corrector ``gear5`` vs velocity ``verlet``);
+4. the measurement window: the steady state (kinwave.analysis.steady) vs the pattern as it forms, in short
    windows from the uniform start;
-4. the method: peak tracking of the space-time correlation (kinwave.analysis.waves) vs following the densest
+5. the method: peak tracking of the space-time correlation (kinwave.analysis.waves) vs following the densest
    region along the tube, as a reader of Fig. 1 would (:func:`densest_track`).
 
 Each run also gives its own mean flow velocity and its own j(rho), so the kinetic-wave relation
-U = dj/drho (Eq. (3)) is checked inside every run.
+U = dj/drho (Eq. (3)) is checked inside every run. Per variant, :func:`paper_scale` asks whether the
+paper's U is a uniform multiple of ours and whether the zero of U falls where the paper's does.
 """
 
 from __future__ import annotations
@@ -28,6 +34,7 @@ from kinwave import md
 from kinwave.analysis import fields, flux, pooling, steady, waves
 from kinwave.md import collision
 from kinwave.md.scene import Scene
+from kinwave.studies import shape_vs_scale
 from kinwave.workers import map_in_order
 
 
@@ -38,19 +45,40 @@ def scaled_mass(grains: md.Grains, mass_factor: float) -> md.Grains:
     return dataclasses.replace(grains, mass=grains.mass * mass_factor)
 
 
-def simulate(scene: Scene, rho0: float, seed: int, *, mass_factor: float, integrator: str,
-             n_regions: int, sample_interval: float) -> fields.Fields:
-    """One MD run from the seeded uniform start with the disc mass scaled by ``mass_factor``,
-    binned into ``n_regions`` regions every ``sample_interval`` s (kinwave.analysis.fields.from_md_run)."""
-    return fields.from_md_run(dataclasses.replace(scene, grains=scaled_mass(scene.grains, mass_factor)), rho0, seed,
-                         integrator=integrator, n_regions=n_regions, sample_interval=sample_interval)
+def variant_grains(grains: md.Grains, variant: dict[str, Any]) -> md.Grains:
+    """The discs of a variant: mass x ``mass_factor``, gamma_n and gamma_s x ``gamma_factor``, the
+    damping's effective mass m_e / m of a disc-disc (``pair_mass``) and a disc-wall contact
+    (``wall_mass``); a key the variant leaves out keeps the baseline's value."""
+    g = scaled_mass(grains, variant["mass_factor"])
+    gamma = variant.get("gamma_factor", 1.0)
+    if not gamma > 0:
+        raise ValueError(f"gamma_factor must be > 0, got {gamma}")
+    return dataclasses.replace(g, gamma_n=g.gamma_n * gamma, gamma_s=g.gamma_s * gamma,
+                               pair_mass=variant.get("pair_mass", g.pair_mass),
+                               wall_mass=variant.get("wall_mass", g.wall_mass))
 
 
-def contacts(grains: md.Grains, mass_factor: float, speeds: list[float]) -> list[dict[str, Any]]:
-    """What a mass factor does to a head-on contact (Eq. (1a), the damped ODE of
+def variant_scene(scene: Scene, variant: dict[str, Any]) -> Scene:
+    """The scene of a variant: its discs (:func:`variant_grains`), its time step ``dt`` and Gear-5's
+    ``gear_c0`` where it names them (the baseline's otherwise)."""
+    return dataclasses.replace(scene, grains=variant_grains(scene.grains, variant),
+                               dt=variant.get("dt", scene.dt), gear_c0=variant.get("gear_c0", scene.gear_c0))
+
+
+def simulate(scene: Scene, rho0: float, seed: int, *, variant: dict[str, Any], n_regions: int,
+             sample_interval: float) -> fields.Fields:
+    """One MD run of a variant (:func:`variant_scene`, with its ``integrator``) from the seeded
+    uniform start, binned into ``n_regions`` regions every ``sample_interval`` s
+    (kinwave.analysis.fields.from_md_run)."""
+    return fields.from_md_run(variant_scene(scene, variant), rho0, seed, integrator=variant["integrator"],
+                              n_regions=n_regions, sample_interval=sample_interval)
+
+
+def contacts(grains: md.Grains, variant: dict[str, Any], speeds: list[float]) -> list[dict[str, Any]]:
+    """What a variant does to a head-on contact (Eq. (1a), the damped ODE of
     kinwave.md.collision, independent of the engine): restitution, duration and deepest overlap
     (over the radius), disc-disc and disc-wall, at each impact speed (cm s^-1)."""
-    g = scaled_mass(grains, mass_factor)
+    g = variant_grains(grains, variant)
     out = []
     for wall in (False, True):
         for v in speeds:
@@ -111,9 +139,35 @@ def densest_track(density: np.ndarray, dt: float, region_length: float, *, smoot
     return DensestTrack(float(np.sum(sl * du) / du.sum()), sl, du, float(du.sum() / ((len(pos) - 1) * dt)))
 
 
+def _densest_or_none(density: np.ndarray, dt: float, region_length: float,
+                     densest: dict[str, Any]) -> DensestTrack | None:
+    """:func:`densest_track`, or None where no band lasts ``min_duration`` (a weak or forming
+    pattern: that block's densest-region U is then NaN, reported as n/a)."""
+    try:
+        return densest_track(density, dt, region_length, **densest)
+    except ValueError as exc:
+        if "no densest-region segment" not in str(exc):
+            raise
+        return None
+
+
+def _peak_or_nan(density: np.ndarray, dt: float, region_length: float, max_lag: float,
+                 min_correlation: float) -> float:
+    """U of the correlation peak (kinwave.analysis.waves.track_peak), or NaN where the peak fades
+    below ``min_correlation`` within two lags (no pattern to follow in that block or window)."""
+    try:
+        return waves.track_peak(density, dt, region_length, max_lag=max_lag, min_correlation=min_correlation).U
+    except ValueError as exc:
+        if "fell below min_correlation" not in str(exc):
+            raise
+        return float("nan")
+
+
 def _blockwise(values: list[float]) -> dict[str, Any]:
-    mean, err = waves.mean_and_error(np.asarray(values))
-    return {"U": float(mean), "U_err": float(err), "U_blocks": [float(v) for v in values]}
+    """Mean and error of the finite block estimates (NaN: that block had no pattern to follow)."""
+    finite = np.asarray([v for v in values if np.isfinite(v)])
+    mean, err = waves.mean_and_error(finite) if len(finite) >= 2 else (np.nan, np.nan)
+    return {"U": float(mean), "U_err": float(err), "U_blocks": [float(v) for v in finite]}
 
 
 def measure_run(f: fields.Fields, rho0: float, *, steady_cfg: dict[str, Any], n_blocks: int, max_lag: float,
@@ -126,16 +180,16 @@ def measure_run(f: fields.Fields, rho0: float, *, steady_cfg: dict[str, Any], n_
     dt, rl = kept.sample_interval, kept.region_length
     corr, dens, cover = [], [], []
     for sl in waves.blocks(len(kept.times), n_blocks):
-        corr.append(waves.track_peak(kept.density[sl], dt, rl, max_lag=max_lag,
-                                     min_correlation=min_correlation).U)
-        track = densest_track(kept.density[sl], dt, rl, **densest)
-        dens.append(track.U)
-        cover.append(track.coverage)
+        corr.append(_peak_or_nan(kept.density[sl], dt, rl, max_lag, min_correlation))
+        track = _densest_or_none(kept.density[sl], dt, rl, densest)
+        dens.append(float("nan") if track is None else track.U)
+        cover.append(0.0 if track is None else track.coverage)
     transient = []
     for t0, t1 in transient_windows:
         w = f.window(t0, t1)
-        u_corr = waves.track_peak(w.density, dt, rl, max_lag=transient_max_lag, min_correlation=min_correlation).U
-        u_dens = densest_track(w.density, dt, rl, **densest).U
+        u_corr = _peak_or_nan(w.density, dt, rl, transient_max_lag, min_correlation)
+        track = _densest_or_none(w.density, dt, rl, densest)
+        u_dens = float("nan") if track is None else track.U
         transient.append({"window": [t0, t1], "U_correlation": u_corr, "U_densest": u_dens,
                           "v_mean": float(w.centre_of_mass_velocity().mean())})
     v = kept.centre_of_mass_velocity()
@@ -151,12 +205,18 @@ def measure_run(f: fields.Fields, rho0: float, *, steady_cfg: dict[str, Any], n_
             "flux": curve.as_dict()}
 
 
+def _pooled_or_nan(estimates: list[dict[str, Any]]) -> dict[str, float]:
+    """kinwave.analysis.pooling.pooled_speed, NaN with fewer than two finite (seed, block) estimates."""
+    if sum(len(e["U_blocks"]) for e in estimates) < 2:
+        return {"U": float("nan"), "U_err": float("nan")}
+    return pooling.pooled_speed(estimates)
+
+
 def pool_point(runs: list[dict[str, Any]], rho0: float, *, half_width: float, min_samples: int) -> dict[str, Any]:
     """One (variant, rho0) point from its seeds: U by both methods from all (seed, block) estimates,
     the mean flow velocity (seed mean, error from the per-seed errors), dj/drho from the pooled
     j(rho), and the early-window speeds (mean and seed-to-seed error)."""
-    corr = pooling.pooled_speed([r["correlation"] for r in runs])
-    dens = pooling.pooled_speed([r["densest"] for r in runs])
+    corr, dens = (_pooled_or_nan([r[k] for r in runs]) for k in ("correlation", "densest"))
     v = np.array([r["v_mean"] for r in runs])
     v_err = np.array([r["v_mean_err"] for r in runs])
     curve = pooling.pool_curves([r["flux"] for r in runs])
@@ -178,27 +238,61 @@ def pool_point(runs: list[dict[str, Any]], rho0: float, *, half_width: float, mi
             "transient": transient}
 
 
-def paper_scale(points: dict[str, dict[str, Any]], paper_u: dict[str, list[float]]) -> dict[str, Any]:
-    """Is the paper's U a common multiple of ours? The factor s = U_paper / U at each rho0 (errors
-    propagated from both), and z = (s_1 - s_2) / combined error between the first two rho0 (NaN for one rho0): a
-    change of time or velocity scale multiplies every U by the same s (z ~ 0), a change of the
-    physics in general does not."""
+def zero_of_u(us: dict[str, tuple[float, float]]) -> tuple[float, float]:
+    """rho0 where U(rho0) changes sign (kinwave.studies.shape_vs_scale.zero_crossing: linear between
+    the two densities around it) and its error from those two U's errors; (NaN, NaN) without a
+    sign change."""
+    rho = shape_vs_scale.zero_crossing(us)
+    if not np.isfinite(rho):
+        return float("nan"), float("nan")
+    pts = sorted((float(k), v) for k, v in us.items())
+    (r0, (u0, e0)), (r1, (u1, e1)) = next((a, b) for a, b in zip(pts, pts[1:]) if a[0] <= rho <= b[0])
+    width = (r1 - r0) / (u1 - u0) ** 2
+    return float(rho), float(width * np.hypot(u1 * e0, u0 * e1))
+
+
+def paper_scale(points: dict[str, dict[str, Any]], paper_u: dict[str, list[float]], *, factor: float,
+                sigma: float) -> dict[str, Any]:
+    """Is the paper's U ``factor`` times ours, uniformly, with the zero of U where the paper's is?
+
+    ``ratios``: s = U_paper / U at each rho0 (errors propagated from both). ``fit``: over the
+    densities with a finite U (``fitted``), the one factor s of U_paper = s U (kinwave.studies.shape_vs_scale.scale_fit) with ``s_err_scaled`` = s_err x
+    sqrt(chi2/dof) where chi2/dof > 1, and each point's residual z = (U_paper - s U) / combined
+    error. ``zero``/``paper_zero``: where U changes sign, ours and the paper's (:func:`zero_of_u`).
+    Verdicts, each by one rule, agreement within ``sigma`` combined errors: ``uniform`` (every
+    residual), ``times_factor`` (s against ``factor``), ``zero_agrees``; ``explains`` all three."""
     ratios = {}
     for key, p in points.items():
         up, ue = paper_u[key]
         s = up / p["U"]
         ratios[key] = {"s": s, "s_err": abs(s) * float(np.hypot(ue / up, p["U_err"] / p["U"]))}
-    if len(ratios) < 2:
-        return {"ratios": ratios, "z_common": float("nan")}
-    a, b = list(ratios.values())[:2]
-    return {"ratios": ratios, "z_common": float((a["s"] - b["s"]) / np.hypot(a["s_err"], b["s_err"]))}
+    ours = {k: (p["U"], p["U_err"]) for k, p in points.items() if np.isfinite(p["U"]) and np.isfinite(p["U_err"])}
+    paper = {k: tuple(paper_u[k]) for k in ours}
+    out: dict[str, Any] = {"ratios": ratios, "fitted": list(ours)}
+    if len(ours) >= 2:
+        fit = shape_vs_scale.scale_fit([paper[k] for k in ours], [ours[k] for k in ours])
+        fit["s_err_scaled"] = fit["s_err"] * float(np.sqrt(max(1.0, fit["chi2_dof"])))
+        fit["residual_z"] = {k: float((paper[k][0] - fit["s"] * ours[k][0])
+                                      / np.hypot(paper[k][1], fit["s"] * ours[k][1])) for k in ours}
+        out["fit"] = fit
+        out["uniform"] = bool(max(abs(z) for z in fit["residual_z"].values()) <= sigma)
+        out["times_factor_z"] = float((fit["s"] - factor) / fit["s_err_scaled"])
+        out["times_factor"] = bool(abs(out["times_factor_z"]) <= sigma)
+    zero, zero_err = zero_of_u(ours)
+    paper_zero, paper_zero_err = zero_of_u(paper)
+    out.update({"zero": zero, "zero_err": zero_err, "paper_zero": paper_zero, "paper_zero_err": paper_zero_err})
+    out["zero_z"] = float((zero - paper_zero) / np.hypot(zero_err, paper_zero_err))
+    out["zero_agrees"] = bool(abs(out["zero_z"]) <= sigma)
+    out["explains"] = bool(out.get("uniform", False) and out.get("times_factor", False) and out["zero_agrees"])
+    return out
 
 
 def study(scene: Scene, conf: dict[str, Any], paper: list[list[float]]) -> dict[str, Any]:
     """U(rho0), v_mean and dj/drho at each of ``conf["rho0s"]`` for every variant of
     ``conf["variants"]`` (mass_factor, integrator), ``conf["seeds"]`` runs of ``scene`` each, measured
     in the steady state and in the early windows, against the paper's (rho0, U, U_err) rows ``paper``;
-    with the factor U_paper / U per variant (:func:`paper_scale`) and what the mass does to a contact.
+    with the factor U_paper / U per variant (:func:`paper_scale`, against ``conf["scale"]["factor"]``
+    by the verdict rule ``conf["verdict"]["agreement_sigma"]``) and what the variant does to a contact.
     ``conf``: the options of conf/wave_sensitivity.yaml (fields, steady, waves, densest,
     transient_windows, transient_max_lag, flux_n_blocks, slope, contact_speeds, workers: the runs are
     spread over that many processes, with the same numbers as on one)."""
@@ -214,9 +308,10 @@ def study(scene: Scene, conf: dict[str, Any], paper: list[list[float]]) -> dict[
                    transient_windows=[list(w) for w in conf["transient_windows"]],
                    transient_max_lag=conf["transient_max_lag"], flux_n_blocks=conf["flux_n_blocks"], **slope)
     result: dict[str, Any] = {"seeds": list(conf["seeds"]), "duration": scene.duration,
+                              "factor": conf["scale"]["factor"], "agreement_sigma": conf["verdict"]["agreement_sigma"],
                               "paper_U": {k: paper_u[k] for k in keys}, "variants": {}, "runs": {},
                               "contacts": {}, "paper_scale": {}}
-    tasks = [(var["mass_factor"], var["integrator"], float(rho0), int(seed))
+    tasks = [(dict(var), float(rho0), int(seed))
              for var in conf["variants"].values() for rho0 in conf["rho0s"] for seed in conf["seeds"]]
     one = functools.partial(_measured_run, scene=scene, fields_cfg=dict(conf["fields"]), measure=measure)
     measured = iter(map_in_order(one, tasks, workers=conf.get("workers", 1)))
@@ -226,14 +321,39 @@ def study(scene: Scene, conf: dict[str, Any], paper: list[list[float]]) -> dict[
             runs = [next(measured) for _ in conf["seeds"]]
             result["runs"][name][key] = runs
             result["variants"][name][key] = pool_point(runs, float(rho0), **slope)
-        result["paper_scale"][name] = paper_scale(result["variants"][name], result["paper_U"])
-        result["contacts"][name] = contacts(scene.grains, var["mass_factor"], list(conf["contact_speeds"]))
+        result["paper_scale"][name] = paper_scale(result["variants"][name], result["paper_U"],
+                                                  factor=conf["scale"]["factor"],
+                                                  sigma=conf["verdict"]["agreement_sigma"])
+        result["contacts"][name] = contacts(scene.grains, dict(var), list(conf["contact_speeds"]))
     return result
 
 
-def _measured_run(task: tuple[float, str, float, int], *, scene: Scene, fields_cfg: dict[str, Any],
+def _measured_run(task: tuple[dict[str, Any], float, int], *, scene: Scene, fields_cfg: dict[str, Any],
                   measure: dict[str, Any]) -> dict[str, Any]:
-    """One run of :func:`study` (mass factor, integrator, rho0, seed), simulated and measured."""
-    mass_factor, integrator, rho0, seed = task
-    return measure_run(simulate(scene, rho0, seed, mass_factor=mass_factor, integrator=integrator, **fields_cfg),
-                       rho0, **measure)
+    """One run of :func:`study` (variant, rho0, seed), simulated and measured."""
+    variant, rho0, seed = task
+    return measure_run(simulate(scene, rho0, seed, variant=variant, **fields_cfg), rho0, **measure)
+
+
+def as_printed(f: fields.Fields, *, stride: int, time_factor: float, velocity_factor: float,
+               strips: int) -> fields.Fields:
+    """Fig. 1's fields as the paper would print them under a bookkeeping hypothesis: every
+    ``stride``-th frame, its time x ``time_factor`` and every velocity x ``velocity_factor``, the
+    first ``strips`` frames. A time-base slip (frames 10 ms apart labelled 5 ms): stride 2, time x 1/2,
+    velocities as measured (the MD's own clock); a clock at half its label: stride 2, time x 1/2,
+    velocity x 2. Either doubles the apparent band speed; only the second doubles v and j."""
+    if stride < 1 or not time_factor > 0 or not velocity_factor > 0 or strips < 2:
+        raise ValueError(f"stride >= 1, time_factor > 0, velocity_factor > 0, strips >= 2 needed, got "
+                         f"{stride}, {time_factor}, {velocity_factor}, {strips}")
+    keep = slice(0, stride * strips, stride)
+    if len(f.times[keep]) < strips:
+        raise ValueError(f"the fields hold {len(f.times)} frames, {stride * strips} needed for {strips} strips")
+    return dataclasses.replace(f, times=(f.times[keep] - f.times[0]) * time_factor, counts=f.counts[keep],
+                               velocity=f.velocity[keep] * velocity_factor)
+
+
+def flux_as_printed(curve: dict[str, list[float]], velocity_factor: float) -> dict[str, list[float]]:
+    """Fig. 2's j(rho) under a hypothesis that multiplies every velocity by ``velocity_factor``
+    (j = rho v: j and its error scale alike; rho and the sample counts do not)."""
+    return {**curve, "j": [j * velocity_factor for j in curve["j"]],
+            "j_err": [e * velocity_factor for e in curve["j_err"]]}
