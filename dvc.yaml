@@ -447,6 +447,54 @@ stages:
           cache: false
       - paper_figures/kinetic_limit.catalog.json:
           cache: false
+  # Eq. (3) across runs: U(rho0) against dJ/drho0 of the flux of homogeneous states J = rho0 vbar on
+  # a fine rho0 grid (L = 60), and the transition between its two branches at L = 15, 60, 120 from two
+  # starts (docs/kinetic_limit.md). One pool of 2 processes.
+  eq3_across_runs:
+    cmd: python stages/eq3_across_runs.py out_dir=data/eq3_across_runs figures_dir=paper_figures
+    deps:
+      - stages/eq3_across_runs.py
+      - conf/eq3_across_runs.yaml
+      - conf/verdict.yaml
+      - conf/base
+      - src/kinwave/__init__.py
+      - src/kinwave/numba_cache.py
+      - src/kinwave/io
+      - src/kinwave/pipeline
+      - conf/analysis/steady.yaml
+      - conf/analysis/waves.yaml
+      - conf/md_run.yaml
+      - conf/md_sweep.yaml
+      - conf/paper.yaml
+      - src/kinwave/analysis
+      - src/kinwave/md
+      - src/kinwave/render
+      - src/kinwave/studies
+      - src/kinwave/workers.py
+    params:
+      - conf/eq3_across_runs.yaml:
+          - workers
+          - runs_file
+          - starts
+          - run_sets
+          - grid_length
+          - paper_U_zero
+          - fit
+          - measure
+      - conf/verdict.yaml:
+          - agreement_sigma
+    outs:
+      - data/eq3_across_runs
+      - paper_figures/eq3_across_runs.json:
+          cache: false
+      - paper_figures/eq3_across_runs.csv:
+          cache: false
+      - paper_figures/eq3_across_runs.md:
+          cache: false
+      - paper_figures/eq3_across_runs.png:
+          cache: false
+      - paper_figures/eq3_across_runs.catalog.json:
+          cache: false
   report:
     # The replication report: every row of conf/report.yaml filled from the outputs below.
     cmd: python stages/report.py out_dir=data/report figures_dir=paper_figures

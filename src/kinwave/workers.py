@@ -22,12 +22,23 @@ def check_workers(workers: Any, name: str = "workers") -> int:
     return workers
 
 
-def map_in_order(fn: Callable[..., T], tasks: Iterable[Any], *, workers: int) -> list[T]:
+def map_in_order(fn: Callable[..., T], tasks: Iterable[Any], *, workers: int,
+                 on_result: Callable[[int, T], None] | None = None) -> list[T]:
     """``[fn(task) for task in tasks]`` on ``workers`` processes (``workers = 1``: in this process).
-    ``fn`` must be a module-level function; an exception raised by a task is raised here."""
+    ``fn`` must be a module-level function; an exception raised by a task is raised here.
+    ``on_result(i, result)``, if given, is called in this process as each result arrives, in task
+    order (a progress line per task)."""
     tasks = list(tasks)
+    report = on_result or (lambda i, r: None)
+    out: list[T] = []
     if check_workers(workers) == 1 or len(tasks) <= 1:
-        return [fn(t) for t in tasks]
+        for i, t in enumerate(tasks):
+            out.append(fn(t))
+            report(i, out[-1])
+        return out
     with ProcessPoolExecutor(max_workers=min(workers, len(tasks)),
                              mp_context=multiprocessing.get_context("fork")) as pool:
-        return list(pool.map(fn, tasks))
+        for i, r in enumerate(pool.map(fn, tasks)):
+            out.append(r)
+            report(i, r)
+    return out
