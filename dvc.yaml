@@ -407,6 +407,7 @@ stages:
     deps:
       - stages/kinetic_limit.py
       - conf/kinetic_limit.yaml
+      - conf/verdict.yaml
       - conf/base
       - src/kinwave/__init__.py
       - src/kinwave/numba_cache.py
@@ -436,7 +437,8 @@ stages:
           - measure
           - slope
           - collapse
-          - n_sigma
+      - conf/verdict.yaml:
+          - agreement_sigma
     outs:
       - data/kinetic_limit
       - paper_figures/kinetic_limit.csv:

@@ -6,6 +6,7 @@ defaults:
   - md_sweep@md              # the scene of the sweep: conf/md_run.yaml (paper parameters), Verlet
   - analysis/steady@steady
   - analysis/waves@waves
+  - verdict@verdict          # the one agreement threshold of the project (conf/verdict.yaml)
   - _self_
 seed: 0                      # base seed: the runs of each (L, rho0) use seeds seed, seed + 1, ...
 lengths: [15.0, 30.0, 60.0, 120.0]       # L, cm (the paper's tube is 15)
@@ -32,6 +33,8 @@ measure:
   flux_n_blocks: 10          # batch means of each run's conditional j(rho) (kinwave.analysis.flux)
   iv_crossings: 1.0          # instrument lag = the time the mean flow needs to carry the grains across
                              # one region (Delta / |vbar|), at least one sample: its counting noise is new
+  iv_scan_lags: [1, 2, 3, 4, 6, 8, 12, 16, 24, 32]   # samples: the instrument at each lag; with no plateau,
+                             # half its spread over the strong lags is its systematic (in its error)
 slope:                       # the conditional dj/drho at rho0 (kinwave.analysis.flux.local_slope)
   half_width: 3.0            # cm^-2, as the wave-velocity table
   half_width_steps: 2.5      # ... at least 2.5 density steps 1/(Delta W) (>= 4 points at Delta = 0.5)
@@ -44,7 +47,6 @@ slope:                       # the conditional dj/drho at rho0 (kinwave.analysis
 collapse:                    # chi2/dof of one cubic j(rho) through every rho0's points within half_width
   half_width: 3.0
   degree: 3
-n_sigma: 2.0                 # "U = dj/drho" when |z| <= 2
 shape:                       # section 1: our U(rho0) against the paper's (existing stage outputs)
   sweep_table: paper_figures/wave_velocity.csv       # Verlet, 4 seeds x 15 s (stage wave_velocity_table)
   sensitivity: paper_figures/wave_sensitivity.json   # Gear-5 and Verlet at 10 and 22.5 (stage wave_sensitivity)

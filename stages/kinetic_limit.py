@@ -24,7 +24,8 @@ def main(cfg: DictConfig, out: Outputs) -> None:
     result = hydrodynamic_limit.study(c["md"], lengths=c["lengths"], region_sizes=c["region_sizes"], rho0s=c["rho0s"],
                                       seeds_per_length=c["seeds_per_length"], base_seed=c["seed"],
                                       workers=c["workers"], measure=measure, slope=c["slope"],
-                                      collapse_cfg=c["collapse"], n_sigma=c["n_sigma"])
+                                      collapse_cfg=c["collapse"],
+                                      agreement_sigma=c["verdict"]["agreement_sigma"])
     result["shape"] = shape_vs_scale.study(pd.read_csv(c["shape"]["sweep_table"]).to_dict("records"),
                                            json.loads(Path(c["shape"]["sensitivity"]).read_text()),
                                            result["rows"], paper_u)

@@ -148,3 +148,37 @@ def test_bad_input_names_the_parameter():
         kl.calibrated_curve(np.ones(3), np.ones(3), 1.0, 0.0)
     with pytest.raises(ValueError, match="region_length"):
         kl.binomial_variance(10.0, 20.0, 15.0, 1.0)
+
+
+def test_same_run_slope_is_a_power_weighted_mean_of_mode_phase_speeds_without_any_j_of_rho():
+    """Two modes travelling at different speeds (a dispersive pattern), j built by continuity alone
+    (j_m = U_m rho_m: no function j(rho) exists). The regression slope is exactly the power-weighted
+    mean of the mode speeds, each mode's ratio is its speed, and the moments-based OLS slope of
+    kinwave.analysis.kinetic_limit.estimates is the same number."""
+    n_half, length, width = 40, 20.0, 1.0   # 20 regions of 1 cm, as half regions of 0.5 cm
+    y = (np.arange(n_half) + 0.5) * length / n_half
+    t = np.arange(800) * 5e-3
+    speeds, amps, modes = (-20.0, 35.0), (3.0, 1.5), (1, 3)
+    rho0, vbar = 12.0, -40.0
+    dens = rho0 + sum(a * np.cos(2 * np.pi * m * (y[None, :] - u * t[:, None]) / length)
+                      for a, m, u in zip(amps, modes, speeds))
+    flux = rho0 * vbar + sum(u * a * np.cos(2 * np.pi * m * (y[None, :] - u * t[:, None]) / length)
+                             for a, m, u in zip(amps, modes, speeds))
+    area = width * length / n_half
+    f = kl.RegionFields(dens * area, flux * area, 2 * length / n_half, width, length)
+    dec = kl.mode_decomposition(f)
+    # mode m's power: its amplitude squared, times cos^2(q_m Delta/4) from averaging the two half regions
+    power = np.array([(a * np.cos(2 * np.pi * m / length * (length / n_half) / 2)) ** 2 for a, m in zip(amps, modes)])
+    expected = float(np.sum(power * np.array(speeds)) / power.sum())
+    assert dec["slope"] == pytest.approx(expected, rel=1e-6)
+    assert dec["slope_from_modes"] == pytest.approx(dec["slope"], rel=1e-12)
+    ratio = dict(zip(dec["modes"].tolist(), dec["ratio"].tolist()))
+    assert ratio[1] == pytest.approx(speeds[0], rel=1e-6) and ratio[3] == pytest.approx(speeds[1], rel=1e-6)
+    est = kl.estimates(kl.moments(f, lag=1, modes=[1]), n_modes=1, region_length=f.region_length, length=length)
+    assert est["slope_ols"] == pytest.approx(dec["slope"], rel=1e-9)
+
+
+def test_mode_decomposition_refuses_a_changing_count():
+    f = kl.RegionFields(np.array([[1.0] * 6, [2.0] * 6]), np.zeros((2, 6)), 1.0, 1.0, 3.0)
+    with pytest.raises(ValueError, match="fixed N"):
+        kl.mode_decomposition(f)

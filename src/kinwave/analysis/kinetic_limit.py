@@ -109,6 +109,32 @@ def from_half_binned(counts: np.ndarray, velocity: np.ndarray, *, length: float,
     return RegionFields(c, vsum, 2.0 * length / c.shape[1], width, length)
 
 
+def mode_decomposition(f: RegionFields) -> dict[str, np.ndarray | float]:
+    """The regression slope Cov(j, rho)/Var(rho) over all (time, region) samples, and the same slope
+    rebuilt from the Fourier modes: with N fixed the spatial mean of rho is constant, so by Parseval
+
+        Cov(j, rho) / Var(rho) = sum_m P_m c_m / sum_m P_m,  P_m = <|rho_m|^2>,  c_m = Re<j_m rho_m*> / P_m,
+
+    m = 1 .. n - 1 (the modes m and n - m alike). By continuity (d rho_m/dt = -i q_m j_m, exact for
+    region averages) c_m is mode m's power-weighted instantaneous phase speed, so the slope is a
+    power-weighted mean of phase speeds: it equals the pattern speed wherever the pattern is
+    non-dispersive, whether or not a constitutive j(rho) exists (docs/kinetic_limit.md). Returns
+    ``slope``, ``slope_from_modes``, and per mode m = 1 .. n // 2 ``power`` (both halves) and ``ratio``."""
+    rho, j = f.density, f.flux
+    if np.ptp(rho.sum(axis=1)) > 1e-9 * np.abs(rho.sum(axis=1)).max():
+        raise ValueError("the total count changes in time: the mode decomposition needs a fixed N")
+    n = rho.shape[1]
+    cov = float(np.mean(rho * j) - rho.mean() * j.mean())
+    var = float(np.var(rho))
+    rk, jk = np.fft.rfft(rho, axis=1), np.fft.rfft(j, axis=1)
+    m = np.arange(1, n // 2 + 1)
+    both = np.where(2 * m == n, 1.0, 2.0)   # the Nyquist mode of an even n has no partner
+    power = both * np.mean(np.abs(rk[:, m]) ** 2, axis=0)
+    cross = both * np.mean((jk[:, m] * np.conj(rk[:, m])).real, axis=0)
+    return {"slope": cov / var, "slope_from_modes": float(cross.sum() / power.sum()), "modes": m,
+            "power": power, "ratio": cross / power}
+
+
 def binomial_variance(rho0: float, region_length: float, length: float, width: float) -> float:
     """Var(rho) of a region when N = rho0 W L discs are placed independently (binomial count), cm^-4."""
     if not 0 < region_length <= length:
@@ -132,6 +158,26 @@ def moments(f: RegionFields, *, lag: int, modes: Sequence[int]) -> np.ndarray:
     rk, jk = np.fft.rfft(rho, axis=1), np.fft.rfft(j, axis=1)
     per_mode = [x for m in modes for x in ((jk[:, m] * np.conj(rk[:, m])).real.sum(), (np.abs(rk[:, m]) ** 2).sum())]
     return np.array(base + per_mode, dtype=np.float64)
+
+
+LAG_MOMENTS = ("n_lag", "j_rho_lag", "rho_rho_lag")
+
+
+def lag_moments(f: RegionFields, lags: Sequence[int]) -> np.ndarray:
+    """The instrument's sums (``LAG_MOMENTS``) at each lag of ``lags`` (samples), shape (len(lags), 3):
+    put in place of a :func:`moments` vector's own they give the instrument at that lag."""
+    rho, j = f.density, f.flux
+    if any(lag < 1 or lag >= rho.shape[0] for lag in lags):
+        raise ValueError(f"lags must lie in 1..{rho.shape[0] - 1} samples, got {list(lags)}")
+    return np.array([[rho[lag:].size, (j[:-lag] * rho[lag:]).sum(), (rho[:-lag] * rho[lag:]).sum()] for lag in lags],
+                    dtype=np.float64)
+
+
+def with_lag(m: np.ndarray, lag_sums: np.ndarray) -> np.ndarray:
+    """The moment vector ``m`` (:func:`moments`) with its instrument sums replaced by ``lag_sums``."""
+    out = np.array(m, dtype=np.float64)
+    out[[MOMENTS.index(k) for k in LAG_MOMENTS]] = lag_sums
+    return out
 
 
 def estimates(m: np.ndarray, *, n_modes: int, region_length: float, length: float) -> dict[str, float]:

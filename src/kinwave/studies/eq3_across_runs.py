@@ -59,7 +59,7 @@ def tasks(run_sets: Mapping[str, Mapping[str, Any]]) -> list[Task]:
     for name, s in run_sets.items():
         for length in s["lengths"]:
             seeds = s["seeds"]
-            n_seeds = int(seeds[length] if isinstance(seeds, Mapping) else seeds)
+            n_seeds = int({float(k): v for k, v in seeds.items()}[float(length)] if isinstance(seeds, Mapping) else seeds)
             if n_seeds < 1:
                 raise ValueError(f"{name}.seeds at L = {length} must be >= 1, got {n_seeds}")
             for rho0 in s["rho0s"]:

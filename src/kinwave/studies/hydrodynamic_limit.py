@@ -60,7 +60,7 @@ def n_regions_for(length: float, region_size: float) -> int:
 
 def measure_run(scene: Scene, rho0: float, seed: int, *, integrator: str, region_sizes: Sequence[float],
                 sample_interval: float, steady_cfg: Mapping[str, Any], waves_cfg: Mapping[str, Any],
-                n_blocks: int, flux_n_blocks: int, iv_crossings: float) -> dict[str, Any]:
+                n_blocks: int, flux_n_blocks: int, iv_crossings: float, iv_scan_lags: Sequence[int]) -> dict[str, Any]:
     """One run at ``rho0`` (``seed``) of ``scene``, measured at every region size after its steady start."""
     traj = scene.run(rho0, seed, integrator=integrator)
     length, width = scene.tube.length, scene.tube.width
@@ -92,6 +92,8 @@ def measure_run(scene: Scene, rho0: float, seed: int, *, integrator: str, region
             "U_blocks": speeds.U.tolist(), "mode_U_blocks": speeds.mode_U.tolist(),
             "moments": [kl.moments(dataclasses.replace(rf, half_counts=rf.half_counts[b], half_vsum=rf.half_vsum[b]),
                                    lag=lag, modes=list(waves_cfg["modes"])).tolist() for b in blocks],
+            "iv_scan": [kl.lag_moments(dataclasses.replace(rf, half_counts=rf.half_counts[b], half_vsum=rf.half_vsum[b]),
+                                       iv_scan_lags).tolist() for b in blocks],
             "flux": flux.flux_density(coarse, n_blocks=flux_n_blocks).as_dict(),
         }
     return out
@@ -116,21 +118,43 @@ def _z(u: tuple[float, float], s: tuple[float, float]) -> tuple[float, float]:
     return float(z), float(u[0] / s[0])
 
 
+def instrument_scan(units: np.ndarray, scan: np.ndarray, lags: Sequence[int], *, n_modes: int, region_length: float,
+                    length: float, min_instrument: float) -> dict[str, Any]:
+    """The instrument slope at every lag of ``lags`` (samples) with its jackknife error over the units
+    (``scan``: per unit, the :func:`kinwave.analysis.kinetic_limit.lag_moments` of each lag), and the
+    spread (max - min) over the lags where it is strong (correlation >= ``min_instrument``): with no
+    plateau in the lag, half that spread is the instrument's systematic."""
+    slopes, errs, corr = [], [], []
+    for i in range(len(lags)):
+        est = kl.jackknife(np.array([kl.with_lag(u, s[i]) for u, s in zip(units, scan)]),
+                           lambda x: kl.estimates(x, n_modes=n_modes, region_length=region_length, length=length))
+        slopes.append(est["slope_iv"][0])
+        errs.append(est["slope_iv"][1])
+        corr.append(est["iv_correlation"][0])
+    strong = [v for v, c in zip(slopes, corr) if c >= min_instrument]
+    return {"iv_scan_lags": [int(x) for x in lags], "iv_scan_slope": slopes, "iv_scan_err": errs,
+            "iv_scan_correlation": corr,
+            "iv_lag_spread": float(max(strong) - min(strong)) if len(strong) > 1 else float("nan")}
+
+
 def pool_point(runs: list[dict[str, Any]], size: str, *, modes: Sequence[int], half_width: float,
                half_width_steps: float, min_samples: int, min_reliability: float,
-               min_instrument: float) -> dict[str, Any]:
+               min_instrument: float, iv_scan_lags: Sequence[int]) -> dict[str, Any]:
     """One row of the matrix (one L, Delta, rho0) from its seeds' runs (no background slope yet).
 
     The errors-in-variables slope is left out (NaN) where the noise leaves a reliability
     1 - sigma_e^2/Var(rho) below ``min_reliability`` (the correction would divide by it), the
     instrument's where its correlation with the density, Cov(rho(t), rho(t+tau))/Var(rho), is below
-    ``min_instrument`` (a weak instrument: the ratio's error is no longer Gaussian)."""
+    ``min_instrument`` (a weak instrument: the ratio's error is no longer Gaussian). The instrument's
+    error includes half its spread over the lags of ``iv_scan_lags`` (its systematic)."""
     meas = [r["by_region_size"][size] for r in runs]
     L, rho0, width = runs[0]["L"], runs[0]["rho0"], runs[0]["W"]
     region_length = meas[0]["region_length"]
     u, u_err = waves.mean_and_error(np.concatenate([m["U_blocks"] for m in meas]))
     mode_u, mode_err = waves.mean_and_error(np.concatenate([m["mode_U_blocks"] for m in meas], axis=0))
     units = np.array([b for m in meas for b in m["moments"]])
+    scan = instrument_scan(units, np.array([b for m in meas for b in m["iv_scan"]]), iv_scan_lags,
+                           n_modes=len(modes), region_length=region_length, length=L, min_instrument=min_instrument)
     est = kl.jackknife(units, lambda x: kl.estimates(x, n_modes=len(modes), region_length=region_length, length=L))
     curve = pooling.pool_curves([m["flux"] for m in meas])
     step = 1.0 / (region_length * width)
@@ -142,7 +166,9 @@ def pool_point(runs: list[dict[str, Any]], size: str, *, modes: Sequence[int], h
         "djdrho_conditional": s_cond[0], "djdrho_conditional_err": s_cond[1],
         "djdrho_ols": est["slope_ols"][0], "djdrho_ols_err": est["slope_ols"][1],
         "djdrho_eiv": est["slope_eiv"][0], "djdrho_eiv_err": est["slope_eiv"][1],
-        "djdrho_iv": est["slope_iv"][0], "djdrho_iv_err": est["slope_iv"][1],
+        "djdrho_iv": est["slope_iv"][0],
+        "djdrho_iv_err": math.hypot(est["slope_iv"][1], 0.5 * np.nan_to_num(scan["iv_lag_spread"])),
+        "djdrho_iv_stat_err": est["slope_iv"][1], **scan,
         "iv_lag": float(np.mean([m["iv_lag"] for m in meas])), "iv_correlation": est["iv_correlation"][0],
         "var_rho": est["var_rho"][0], "noise_var": est["noise_var"][0], "noise_var_err": est["noise_var"][1],
         "binomial_var": kl.binomial_variance(rho0, region_length, L, width),
@@ -225,36 +251,60 @@ def pool(runs: list[dict[str, Any]], *, region_sizes: Sequence[float], modes: Se
 def study(md_conf: Mapping[str, Any], *, lengths: Sequence[float], region_sizes: Sequence[float],
           rho0s: Sequence[float], seeds_per_length: Mapping[Any, int], base_seed: int, workers: int,
           measure: Mapping[str, Any], slope: Mapping[str, Any], collapse_cfg: Mapping[str, Any],
-          n_sigma: float) -> dict[str, Any]:
+          agreement_sigma: float) -> dict[str, Any]:
     """Run and pool the whole matrix (the stage's one library call)."""
     run_tasks = tasks(lengths, rho0s, seeds_per_length, base_seed)
     runs = run_matrix(md_conf, run_tasks, workers=workers, measure={**measure, "region_sizes": list(region_sizes)})
-    result = pool(runs, region_sizes=region_sizes, modes=list(measure["waves_cfg"]["modes"]), slope=slope,
-                  collapse_cfg=collapse_cfg)
+    result = pool(runs, region_sizes=region_sizes, modes=list(measure["waves_cfg"]["modes"]),
+                  slope={**slope, "iv_scan_lags": list(measure["iv_scan_lags"])}, collapse_cfg=collapse_cfg)
     result["particle_steps"] = int(sum(r["N"] for r in runs) * round(md_conf["duration"] / md_conf["dt"]))
     result["runs"] = [{k: r.get(k) for k in ("L", "rho0", "seed", "N", "steady_state_time", "not_steady")}
                       for r in runs]
-    result["verdict"] = verdict(result, n_sigma=n_sigma)
+    result["verdict"] = verdict(result, agreement_sigma=agreement_sigma)
     return result
 
 
-def verdict(result: Mapping[str, Any], *, n_sigma: float) -> dict[str, Any]:
-    """What the matrix says, for the report: per estimator, the share of (L, Delta, rho0) with
-    |z| <= n_sigma (all, at the paper's Delta = 1, and per L); the paper-scale bias of the
-    conditional dj/drho; the noise variances against the measured one per Delta."""
+def pooled_over_lengths(rows: Sequence[Mapping[str, Any]], estimator: str) -> dict[str, float]:
+    """U - dj/drho of ``estimator`` pooled over the tube lengths of ``rows`` (one rho0, one Delta):
+    the inverse-variance mean difference, its error, its z, and chi2 of the lengths about it (are
+    the lengths alike?) with its degrees of freedom."""
+    pts = [(r["U"] - r[f"djdrho_{estimator}"], math.hypot(r["U_err"], r[f"djdrho_{estimator}_err"]))
+           for r in rows if np.isfinite(r[f"djdrho_{estimator}"])]
+    if not pts:
+        return {"difference": float("nan"), "error": float("nan"), "z": float("nan"), "chi2": float("nan"), "dof": 0,
+                "lengths": 0}
+    d, e = np.array(pts).T
+    w = 1.0 / e**2
+    mean, err = float(np.sum(w * d) / w.sum()), float(1.0 / np.sqrt(w.sum()))
+    return {"difference": mean, "error": err, "z": mean / err, "chi2": float(np.sum(w * (d - mean) ** 2)),
+            "dof": len(d) - 1, "lengths": len(d)}
+
+
+def verdict(result: Mapping[str, Any], *, agreement_sigma: float) -> dict[str, Any]:
+    """What the matrix says, for the report, by the one rule |z| <= ``agreement_sigma`` applied to
+    every estimator alike: per estimator, the share of (L, Delta, rho0) that pass (all, at the
+    paper's Delta = 1, and per L); per rho0 at Delta = 1, U - dj/drho pooled over L; the paper-scale
+    bias of the conditional dj/drho; the noise variances against the measured one per Delta."""
     rows = result["rows"]
     paper_scale = [r for r in rows if r["L"] == 15.0 and abs(r["region_size"] - 1.0) < 1e-9]
-    out: dict[str, Any] = {"n_sigma": n_sigma, "agreement": {}}
+    out: dict[str, Any] = {"agreement_sigma": agreement_sigma, "agreement": {}, "pooled_over_L": []}
     for e in ESTIMATORS:
         zs = [(r["L"], r["region_size"], r[f"z_{e}"]) for r in rows if np.isfinite(r[f"z_{e}"])]
         by_length = {}
         for length in sorted({z[0] for z in zs}):
-            sel = [abs(z[2]) <= n_sigma for z in zs if z[0] == length]
+            sel = [abs(z[2]) <= agreement_sigma for z in zs if z[0] == length]
             by_length[str(length)] = [int(sum(sel)), len(sel)]
-        one_cm = [abs(z[2]) <= n_sigma for z in zs if abs(z[1] - 1.0) < 0.2]
-        out["agreement"][e] = {"all": [int(sum(abs(z[2]) <= n_sigma for z in zs)), len(zs)],
+        one_cm = [abs(z[2]) <= agreement_sigma for z in zs if abs(z[1] - 1.0) < 0.2]
+        out["agreement"][e] = {"all": [int(sum(abs(z[2]) <= agreement_sigma for z in zs)), len(zs)],
                                "delta_1": [int(sum(one_cm)), len(one_cm)], "by_length": by_length,
                                "median_abs_z": float(np.median([abs(z[2]) for z in zs])) if zs else float("nan")}
+    one_cm_rows = [r for r in rows if abs(r["region_size"] - 1.0) < 0.2]
+    for rho0 in sorted({r["rho0"] for r in one_cm_rows}):
+        g = [r for r in one_cm_rows if r["rho0"] == rho0]
+        for e in ESTIMATORS:
+            p = pooled_over_lengths(g, e)
+            out["pooled_over_L"].append({"rho0": rho0, "estimator": e, **p,
+                                         "holds": bool(abs(p["z"]) <= agreement_sigma) if np.isfinite(p["z"]) else None})
     out["paper_scale_bias"] = [
         {"rho0": r["rho0"], "U": r["U"], "U_err": r["U_err"], "conditional": r["djdrho_conditional"],
          "conditional_err": r["djdrho_conditional_err"], "eiv": r["djdrho_eiv"], "eiv_err": r["djdrho_eiv_err"],
@@ -283,33 +333,49 @@ def conclusions(result: Mapping[str, Any]) -> list[str]:
     """The verdict in words, every number read from ``result`` (rows, collapse, verdict, shape):
     Markdown lines for the report section."""
     v, rows, shape = result["verdict"], result["rows"], result["shape"]
-    n = v["n_sigma"]
+    n = v["agreement_sigma"]
     agree = v["agreement"]
     lengths = sorted({r["L"] for r in rows})
-    lines = ["## Verdict", ""]
+    lines = ["## Verdict", "",
+             f"One rule for every cell and every estimator: U = dj/dρ where |z| ≤ {n:g} (conf/verdict.yaml). "
+             "Eq. (3) itself, U against the slope of the homogeneous flux J(ρ0) across runs on a fine grid, is "
+             "tested by stage `eq3_across_runs` (`eq3_across_runs.md`); the same-run slopes below cannot test it "
+             "independently: by continuity they are power-weighted phase speeds of the run's own pattern "
+             "(docs/kinetic_limit.md).", ""]
     lines.append(
         f"- **Eq. (3) measured as the paper does** (conditional <v | ρ> in regions of ≈ 1 cm): U = dj/dρ "
-        f"(|z| ≤ {n:g}) in {agree['conditional']['delta_1'][0]} of {agree['conditional']['delta_1'][1]} "
+        f"in {agree['conditional']['delta_1'][0]} of {agree['conditional']['delta_1'][1]} "
         f"(L, ρ0) at Δ ≈ 1 cm and {agree['conditional']['all'][0]} of {agree['conditional']['all'][1]} rows "
         f"over all Δ; median |z| {agree['conditional']['median_abs_z']:.1f}.")
-    for e, name in (("eiv", "errors in variables (split-half noise variance)"),
-                    ("iv", "the instrument ρ(t + τ) of the same region"),
-                    ("background", "the homogeneous flux J(ρ0) = ρ0 v̄ across the runs")):
+    for e, name in (("eiv", "errors in variables (split-half noise variance), a same-run check"),
+                    ("iv", "the instrument ρ(t + τ) of the same region, a same-run check (error with its lag systematic)"),
+                    ("background", "the homogeneous flux J(ρ0) = ρ0 v̄, 3-point slope over this coarse grid")):
         by_l = ", ".join(f"{_median_abs_z([r for r in rows if r['L'] == L], e):.1f}" for L in lengths)
-        lines.append(f"- **{name}**: holds in {agree[e]['all'][0]} of {agree[e]['all'][1]} rows "
+        lines.append(f"- **{name}**: |z| ≤ {n:g} in {agree[e]['all'][0]} of {agree[e]['all'][1]} rows "
                      f"({agree[e]['delta_1'][0]} of {agree[e]['delta_1'][1]} at Δ ≈ 1 cm); median |z| "
                      f"by L = {', '.join(f'{L:g}' for L in lengths)} cm: {by_l}.")
+    spreads = [r["iv_lag_spread"] for r in rows if np.isfinite(r.get("iv_lag_spread", float("nan")))]
+    if spreads:
+        lags = rows[0]["iv_scan_lags"]
+        lines.append(f"- **The instrument's lag**: over τ = {lags[0]}–{lags[-1]} frames its slope spreads by "
+                     f"{np.median(spreads):.1f} cm/s (median over rows; {min(spreads):.1f}–{max(spreads):.1f}), "
+                     "half of which is in its error bar.")
     one_cm = [r for r in rows if abs(r["region_size"] - 1.0) < 0.2]
+    pooled = {(p["rho0"], p["estimator"]): p for p in v["pooled_over_L"]}
     for rho0 in sorted({r["rho0"] for r in one_cm}):
         g = sorted((r for r in one_cm if r["rho0"] == rho0), key=lambda r: r["L"])
-        ok = [f"{r['L']:g}" for r in g if any(abs(r[f"z_{e}"]) <= n for e in ("eiv", "iv"))]
         tubes = ", ".join(f"{r['L']:g}" for r in g)
+        parts = []
+        for e, short in (("eiv", "errors in variables"), ("iv", "instrument"), ("background", "3-point J(ρ0)")):
+            p = pooled[(rho0, e)]
+            if p["lengths"]:
+                parts.append(f"{short} {p['difference']:+.1f} ± {p['error']:.1f} cm/s (z {p['z']:+.1f}, "
+                             f"{'holds' if p['holds'] else 'fails'}; χ² {p['chi2']:.1f} for {p['dof']} dof across L)")
         lines.append(f"- ρ0 = {rho0:g}, Δ ≈ 1 cm: U = " + ", ".join(f"{r['U']:.1f} ± {r['U_err']:.1f}" for r in g)
-                     + f" at L = {tubes}; errors in variables / instrument z = "
+                     + f" at L = {tubes}; z of errors in variables / instrument = "
                      + ", ".join(" / ".join(f"{r[f'z_{e}']:+.1f}" if np.isfinite(r[f"z_{e}"]) else "n/a"
                                             for e in ("eiv", "iv")) for r in g)
-                     + (f"; Eq. (3) holds (|z| ≤ {n:g} for one of them) at L = {', '.join(ok)}." if ok
-                        else "; Eq. (3) holds at no L."))
+                     + "; U − dj/dρ pooled over L: " + "; ".join(parts) + ".")
     bias = v["paper_scale_bias"]
     if bias:
         between = [f"{b['rho0']:g}" for b in bias if min(b["v_mean"], b["U"]) < b["conditional"] < max(b["v_mean"], b["U"])]

@@ -11,6 +11,7 @@ from kinwave.pipeline.schemas.analysis.steady import Steady
 from kinwave.pipeline.schemas.analysis.waves import Waves
 from kinwave.pipeline.schemas.base import Base
 from kinwave.pipeline.schemas.md_run import Scene
+from kinwave.pipeline.schemas.verdict import Verdict
 
 
 @dataclass(frozen=True)
@@ -21,6 +22,7 @@ class Measure:
     n_blocks: int = at_least(2)           # (seed, block) units per run
     flux_n_blocks: int = at_least(2)      # batch means of each run's j(rho)
     iv_crossings: float = positive()      # instrument lag in region crossings of the mean flow
+    iv_scan_lags: list[int] = at_least(1)   # samples, the instrument's lag scan
 
 
 @dataclass(frozen=True)
@@ -67,6 +69,6 @@ class Config(Base):
     measure: Measure
     slope: Slope
     collapse: Collapse
-    n_sigma: float = positive()           # "U = dj/drho" when |z| <= n_sigma
+    verdict: Verdict                      # conf/verdict.yaml: the one agreement threshold
     shape: Shape
     accuracy: dict[str, Any]              # free-form notes
