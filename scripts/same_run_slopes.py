@@ -9,7 +9,7 @@ modes (equal to round-off), the ridge U, and per mode m its power share, c_m and
 of kinwave.analysis.waves.mode_speeds (an independent measurement: the phase drift of rho_m); and
 the instrument slope at each lag of the kinetic_limit config's ``measure.iv_scan_lags``.
 
-    python scripts/same_run_slopes.py [--rho0 10] [--length 15] [--duration 6] [--seed 0]
+    python scripts/same_run_slopes.py [--rho0 10] [--length 15] [--duration 10] [--seed 0]
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rho0", type=float, default=10.0)
     ap.add_argument("--length", type=float, default=15.0)
-    ap.add_argument("--duration", type=float, default=6.0)
+    ap.add_argument("--duration", type=float, default=10.0)
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
     with initialize_config_dir(config_dir=str(project_root() / "conf"), version_base="1.3"):
@@ -46,8 +46,7 @@ def main() -> None:
                                   sample_interval=c["measure"]["sample_interval"])
     whole = fields.from_trajectory(traj.times, traj.positions, traj.velocities, length=args.length,
                                    width=scene.tube.width, n_regions=n, sample_interval=c["measure"]["sample_interval"])
-    state, kept = steady.steady_part(whole, **{**c["steady"], "min_remaining": min(c["steady"]["min_remaining"],
-                                                                                  args.duration / 2)})
+    state, kept = steady.steady_part(whole, **c["steady"])
     h = half.window(state.time)
     rf = kl.from_half_binned(h.counts, h.velocity, length=args.length, width=scene.tube.width)
     dec = kl.mode_decomposition(rf)
