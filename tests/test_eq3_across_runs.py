@@ -130,3 +130,51 @@ def test_tasks_share_a_run_between_sets_at_the_longest_duration():
     assert len(t) == 5 and len(shared) == 1 and shared[0].duration == 30.0
     assert shared[0].sets == ("grid", "transition")
     assert t[0].length * t[0].duration == max(x.length * x.duration for x in t)  # longest first
+
+
+def test_the_stage_writes_the_output_contract_from_a_runs_file(tmp_path):
+    """The stage on synthetic runs (runs_file: no MD): the JSON keys the report reads, the CSV, the
+    Markdown and the figure, each in the catalogue."""
+    import json
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from kinwave.io import catalog
+
+    root = Path(__file__).resolve().parents[1]
+    sets = {"grid": {"lengths": [60.0], "rho0s": GRID.tolist(), "seeds": 2, "starts": ["lattice"], "duration": 30.0},
+            "transition": {"lengths": [15.0], "rho0s": [20.25], "seeds": {15.0: 3}, "starts": ["lattice", "random"],
+                           "duration": 15.0},
+            "paper_scene": {"lengths": [15.0], "rho0s": [10.0, 15.0, 18.7, 22.5], "seeds": 3,
+                            "starts": ["lattice", "random"], "duration": 15.0}}
+    runs = [{**synthetic_run(t.rho0, t.seed, L=t.length, start=t.start, sets=t.sets), "duration": t.duration}
+            for t in st.tasks(sets)]
+    (tmp_path / "runs.json").write_text(json.dumps({"runs": runs}))
+    out = tmp_path / "out"
+    args = [f"runs_file={tmp_path / 'runs.json'}", "run_sets.transition.lengths=[15.0]",
+            "run_sets.transition.rho0s=[20.25]", f"out_dir={out}", f"figures_dir={out}"]
+    proc = subprocess.run([sys.executable, str(root / "stages" / "eq3_across_runs.py"), *args], cwd=root,
+                          env=dict(os.environ, MPLBACKEND="Agg"), capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    res = json.loads((out / "eq3_across_runs.json").read_text())
+    assert res["agreement_sigma"] == 2.0 and res["n_rows"] == len(GRID) == len(res["rows"])
+    assert res["n_holds"] == sum(r["holds"] for r in res["rows"])
+    for key in ("rho0", "U", "U_err", "dJ_drho", "dJ_drho_err", "z", "holds"):
+        assert all(key in r for r in res["rows"]), key
+    t = res["transition"]
+    for key in ("rho0_low", "rho0_high", "J_low", "J_high", "J_low_err", "J_high_err", "bistable", "paper_scene_branch"):
+        assert key in t, key
+    assert (t["rho0_low"], t["rho0_high"]) == (19.25, 19.75)
+    assert set(t["paper_scene_branch"]) == {"10", "15", "18.7", "22.5"}
+    assert set(res["U_zero"]) >= {"value", "error"} and set(res["dJ_zero"]) >= {"value", "error"}
+    assert res["paper_U_zero"] == 15.0
+    for name in ("eq3_across_runs.json", "eq3_across_runs.csv", "eq3_across_runs.md", "eq3_across_runs.png"):
+        assert catalog.entry_for(out / name, out) is not None, name
+    # a runs file of other runs is refused before anything is written
+    bad = tmp_path / "bad"
+    proc = subprocess.run([sys.executable, str(root / "stages" / "eq3_across_runs.py"), *args[:-2],
+                           "run_sets.grid.seeds=1", f"out_dir={bad}", f"figures_dir={bad}"], cwd=root,
+                          env=dict(os.environ, MPLBACKEND="Agg"), capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 2 and "runs_file" in proc.stderr and not (bad / "eq3_across_runs.json").exists()
