@@ -253,7 +253,9 @@ def transition(rows: Sequence[Mapping[str, Any]], fit: hf.PiecewiseFit,
     by_group = [{"L": L, "rho0": rho0,
                  **{f"{start}_{b}": sum(1 for c in g if c["start"] == start and c["branch"] == b)
                     for start in sorted({c["start"] for c in g}) for b in ("high-flux", "low-flux")},
-                 "J": [c["J"] for c in g], "switching": sum(1 for c in g if 0.1 < c["high_flux_share"] < 0.9)}
+                 **{f"U_{start}": [c["U"] for c in g if c["start"] == start] for start in sorted({c["start"] for c in g})},
+                 **{f"J_{start}": [c["J"] for c in g if c["start"] == start] for start in sorted({c["start"] for c in g})},
+                 "switching": sum(1 for c in g if 0.1 < c["high_flux_share"] < 0.9)}
                 for (L, rho0), g in sorted(groups.items())]
     both = [g for g in by_group if len({c["branch"] for c in groups[(g["L"], g["rho0"])]}) > 1]
     scene = {}
