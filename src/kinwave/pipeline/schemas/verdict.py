@@ -1,4 +1,4 @@
-"""Schema of conf/verdict.yaml: the one verdict rule of every comparison, composed as ``verdict``."""
+"""Schema of conf/verdict.yaml: the one verdict rule of every comparison (composed as ``verdict@verdict``)."""
 
 from __future__ import annotations
 
@@ -9,6 +9,6 @@ from kinwave.io.config_schema import positive
 
 @dataclass(frozen=True)
 class Verdict:
-    """conf/verdict.yaml: two numbers agree when |difference| <= agreement_sigma x combined error."""
+    """Two numbers agree when |difference| <= agreement_sigma x its combined standard error."""
 
     agreement_sigma: float = positive()
