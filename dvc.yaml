@@ -8,6 +8,16 @@
 # files (the one it names and every one its `defaults:` list composes) and conf/base. `.dvcignore`
 # keeps byte code out of the folder hashes.
 #
+# Every output git tracks (`cache: false`: paper_figures/) is `persist: true`. Without it `dvc repro`
+# and `dvc exp run` delete the file before the stage's command starts, so a stage that fails (a bad
+# `-S` value, a crash) would leave it deleted, and `dvc checkout` cannot bring back what is not in
+# its cache; kept in place, it is replaced only by the stage wrapper's rename after a success. (DVC
+# keeps no run cache for a stage with an uncached output either way, so this costs none.) The
+# outputs under data/ are in DVC's cache and stay as they are: DVC deletes them before the command
+# and `dvc checkout` restores them byte for byte; a persisted folder would keep files of an
+# earlier run in its hash. A persisted folder of paper_figures/ (plots/) is emptied of what its
+# stage did not write by the stage wrapper (Outputs.folder).
+#
 # `params:` names the config keys that set a stage's numbers, so that `dvc exp show`, `dvc params
 # diff` and experiments see them:  dvc exp run -S 'conf/interfaces.yaml:n0=2000'
 # The sweep's rho0 grid and seeds are read once, from conf/sweep.yaml, by the Hydra multiruns of
@@ -101,12 +111,16 @@ stages:
       - data/bin_fields
       - paper_figures/fig1_fields.png:
           cache: false
+          persist: true
       - paper_figures/bin_fields.catalog.json:
           cache: false
+          persist: true
       - paper_figures/fig1_fields_color.png:
           cache: false
+          persist: true
       - paper_figures/fig1_fields.pdf:
           cache: false
+          persist: true
   flux_density:
     cmd: python stages/flux_density.py fields_file=data/bin_fields/fields.h5 out_dir=data/flux_density figures_dir=paper_figures
     deps:
@@ -133,12 +147,16 @@ stages:
     outs:
       - paper_figures/flux_density.json:
           cache: false
+          persist: true
       - paper_figures/flux_density.catalog.json:
           cache: false
+          persist: true
       - paper_figures/fig2_flux_density.png:
           cache: false
+          persist: true
       - paper_figures/fig2_flux_density.pdf:
           cache: false
+          persist: true
   wave_velocity:
     # U(rho0) of each MD run of the sweep (paragraph after Eq. (3)): one Hydra multirun of
     # wave_velocity jobs on the machine's cores (conf/wave_velocity_grid.yaml).
@@ -197,20 +215,28 @@ stages:
     outs:
       - paper_figures/wave_velocity.csv:
           cache: false
+          persist: true
       - paper_figures/wave_velocity_table.catalog.json:
           cache: false
+          persist: true
       - paper_figures/wave_velocity.md:
           cache: false
+          persist: true
       - paper_figures/wave_velocity.png:
           cache: false
+          persist: true
       - paper_figures/flux_collapse.json:
           cache: false
+          persist: true
       - paper_figures/flux_collapse.png:
           cache: false
+          persist: true
       - paper_figures/dispersion.csv:
           cache: false
+          persist: true
       - paper_figures/dispersion.png:
           cache: false
+          persist: true
   wave_sensitivity:
     # Why our U differs from the paper's: disc mass, integrator, window, method.
     cmd: python stages/wave_sensitivity.py out_dir=data/wave_sensitivity figures_dir=paper_figures
@@ -257,12 +283,16 @@ stages:
     outs:
       - paper_figures/wave_sensitivity.json:
           cache: false
+          persist: true
       - paper_figures/wave_sensitivity.catalog.json:
           cache: false
+          persist: true
       - paper_figures/wave_sensitivity.md:
           cache: false
+          persist: true
       - paper_figures/wave_sensitivity.png:
           cache: false
+          persist: true
   md_speed_vs_error:
     # Velocity Verlet and Gear-5 on the paper scene at a range of dt: error three ways against cost,
     # the Pareto figure and the recommended integrator and dt per scene.
@@ -307,10 +337,13 @@ stages:
     outs:
       - paper_figures/md_speed_vs_error.json:
           cache: false
+          persist: true
       - paper_figures/md_speed_vs_error.catalog.json:
           cache: false
+          persist: true
       - paper_figures/md_speed_vs_error.png:
           cache: false
+          persist: true
   bagnold:
     # The Bagnold continuum, Eqs. (4)-(7): calibrated on the MD j(rho), U(rho0), stability, FV check.
     cmd: python stages/bagnold.py out_dir=data/bagnold figures_dir=paper_figures
@@ -340,20 +373,28 @@ stages:
     outs:
       - paper_figures/bagnold.json:
           cache: false
+          persist: true
       - paper_figures/bagnold.catalog.json:
           cache: false
+          persist: true
       - paper_figures/bagnold_tables.md:
           cache: false
+          persist: true
       - paper_figures/bagnold_flux_fit.png:
           cache: false
+          persist: true
       - paper_figures/bagnold_wave_speed.png:
           cache: false
+          persist: true
       - paper_figures/bagnold_dispersion.png:
           cache: false
+          persist: true
       - paper_figures/bagnold_stability.png:
           cache: false
+          persist: true
       - paper_figures/bagnold_solver_speed_vs_error.png:
           cache: false
+          persist: true
   interfaces:
     # The interface model (last third of the paper): Fig 3, Fig 4, interfaces.json, speed vs error.
     cmd: python stages/interfaces.py out_dir=data/interfaces figures_dir=paper_figures
@@ -388,18 +429,25 @@ stages:
       - data/interfaces
       - paper_figures/fig3_interfaces.png:
           cache: false
+          persist: true
       - paper_figures/interfaces.catalog.json:
           cache: false
+          persist: true
       - paper_figures/fig4_contrast.png:
           cache: false
+          persist: true
       - paper_figures/interfaces.json:
           cache: false
+          persist: true
       - paper_figures/interfaces_speed_vs_error.png:
           cache: false
+          persist: true
       - paper_figures/fig3_interfaces.pdf:
           cache: false
+          persist: true
       - paper_figures/fig4_contrast.pdf:
           cache: false
+          persist: true
   # Does Eq. (3), U = dj/drho, hold in the MD, and at what scale? The matrix L x Delta x rho0 on a
   # pool of 2 processes, and our U(rho0) against the paper's shape and scale (docs/kinetic_limit.md).
   kinetic_limit:
@@ -441,12 +489,16 @@ stages:
       - data/kinetic_limit
       - paper_figures/kinetic_limit.csv:
           cache: false
+          persist: true
       - paper_figures/kinetic_limit.md:
           cache: false
+          persist: true
       - paper_figures/kinetic_limit.png:
           cache: false
+          persist: true
       - paper_figures/kinetic_limit.catalog.json:
           cache: false
+          persist: true
   report:
     # The replication report: every row of conf/report.yaml filled from the outputs below.
     cmd: python stages/report.py out_dir=data/report figures_dir=paper_figures
@@ -487,12 +539,16 @@ stages:
     outs:
       - paper_figures/REPORT.md:
           cache: false
+          persist: true
       - paper_figures/report.catalog.json:
           cache: false
+          persist: true
       - paper_figures/REPORT.html:
           cache: false
+          persist: true
       - paper_figures/REPORT.json:
           cache: false
+          persist: true
   metrics:
     # The report's numbers as one flat metrics file, and the data of the `plots:` below.
     cmd: python stages/metrics.py out_dir=data/metrics figures_dir=paper_figures
@@ -517,11 +573,14 @@ stages:
     metrics:
       - paper_figures/metrics.json:
           cache: false
+          persist: true
     outs:
       - paper_figures/metrics.catalog.json:
           cache: false
+          persist: true
       - paper_figures/plots:
           cache: false
+          persist: true
 
 # The wall time of each stage's last run (scripts/stage_times.py, from the stage wrapper's run
 # records): neither git nor DVC track it, it differs from machine to machine.

@@ -23,7 +23,7 @@ def main(cfg: DictConfig, out: Outputs) -> None:
     values |= report.key_metrics(OmegaConf.to_container(cfg.extra, resolve=True), project_root())  # type: ignore[arg-type]
     figs = Path(cfg.figures_dir)
     out.json(figs / "metrics.json", values)
-    plots = figs / "plots"
+    plots = out.folder(figs / "plots")  # its files depend on the config: no stale one kept
     out.text(plots / "flux_density.csv", plot_data.csv_text(plot_data.flux_curve(_json(cfg.inputs.flux_density))))
     out.text(plots / "contrast.csv", plot_data.csv_text(
         plot_data.contrast_curve(Path(cfg.inputs.interfaces_h5), _json(cfg.inputs.interfaces))))

@@ -19,7 +19,9 @@ What the wrapper guarantees, so that no stage has to:
   so does an output folder (``out_dir``, ``figures_dir``) it cannot write in;
 - every output is written to a temporary file beside its final path and renamed onto it only when
   the stage function has returned: a stage that fails leaves every earlier result as it was and no
-  half-written file behind;
+  half-written file behind (under ``dvc repro`` and ``dvc exp run`` too, for the outputs git tracks:
+  dvc.yaml declares them ``persist: true``, so DVC does not delete them before the command; a folder
+  DVC keeps in place is declared with :meth:`Outputs.folder`, which holds only the last run's files);
 - before the first byte is written to a folder, the run holds a lock on it (a second run on the
   same output folder stops at once, naming the folder and the holder);
 - after the renames, every output is registered in the catalogue (:mod:`kinwave.io.catalog`: one
@@ -172,6 +174,7 @@ class Outputs:
         self._locks: dict[Path, Any] = {}
         self.run_values: dict[str, Any] = {}
         self._after: list[Callable[[], None]] = []
+        self._folders: list[Path] = []
 
     def _lock(self, folder: Path) -> None:
         folder = folder.resolve()
@@ -219,6 +222,14 @@ class Outputs:
         safe_write.save_figure(fig, self.path(final), dpi=dpi)
         return Path(final)
 
+    def folder(self, final: str | os.PathLike[str]) -> Path:
+        """Declare ``final`` a folder that holds this run's outputs and nothing else (one DVC tracks
+        whole and keeps in place between runs, ``persist: true``): at the commit, every file in it
+        that this run did not write is removed, its catalogue index rewritten from scratch, so that
+        what it holds never depends on an earlier run. Returns ``final``."""
+        self._folders.append(Path(final))
+        return Path(final)
+
     def on_success(self, fn: Callable[[], None]) -> None:
         """Call ``fn`` once every output is renamed and registered (never if the stage fails)."""
         self._after.append(fn)
@@ -231,6 +242,11 @@ class Outputs:
                 raise RuntimeError(f"stage {self.stage}: nothing was written for {final}")
         for tmp, final in self._staged:
             os.replace(tmp, final)
+        written = {final.resolve() for _, final in self._staged}
+        for folder in self._folders:
+            for stale in folder.rglob("*"):
+                if stale.is_file() and stale.resolve() not in written:
+                    stale.unlink()
         entries = catalog.register_run([final for _, final in self._staged], stage=self.stage,
                                        config=config_dict(self.cfg), seed=self.cfg.get("seed"), root=self.root)
         for fn in self._after:
