@@ -105,6 +105,7 @@ stages:
       - conf/paper.yaml
     params:
       - conf/bin_fields.yaml:
+          - scene
           - fig1
       - conf/analysis/fields.yaml:
     outs:

@@ -7,6 +7,10 @@ defaults:
   - _self_
 seed: 0                      # provenance only: binning draws no random numbers (the MD seed is in the trajectory)
 trajectory: data/md/paper/trajectory.h5   # the paper scene L=15, W=1, rho0=25 (stage md_paper)
+scene:                       # the scene the trajectory must be of (its /parameters W, L, rho0): another is refused
+  width: ref:paper.md.width.value     # W, cm
+  length: ref:paper.md.length.value   # L, cm
+  rho0: ref:paper.md.rho0.value       # particles per cm^2
 # fields: n_regions, sample_interval from conf/analysis/fields.yaml (the paper's regions and sampling)
 fig1:
   t_start: 0.0               # s; the paper's strips start from the uniform initial state

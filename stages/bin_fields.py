@@ -1,7 +1,7 @@
 """Stage bin_fields: trajectory -> density/velocity fields in vertical regions (HDF5) + Fig. 1.
 
-The config is checked first, then the trajectory (its catalogue hash, HDF5 integrity, finite frames
-without gaps: kinwave.analysis.field_inputs); the outputs appear only when all of it succeeded.
+The config is checked first, then the trajectory (its catalogue hash, HDF5 integrity, its datasets,
+finite frames without gaps, its scene against ``scene``: kinwave.analysis.field_inputs); the outputs appear only when all of it succeeded.
 """
 
 from pathlib import Path
@@ -17,7 +17,7 @@ def main(cfg: DictConfig, out: Outputs) -> None:
     from kinwave.render import md_figures
 
     field_inputs.check_config(config_dict(cfg))
-    f = fields.from_h5md(cfg.trajectory, **cfg.fields, require_catalogued=True)
+    f = fields.from_h5md(cfg.trajectory, **cfg.fields, require_catalogued=True, scene=cfg.scene)
     field_inputs.check_window(cfg.trajectory, f.times, cfg.fig1.t_start, cfg.fig1.t_end)
     fields_path = Path(cfg.out_dir) / "fields.h5"
     fields.save(out.path(fields_path), f, provenance_record(cfg, stage="bin_fields", seed=cfg.seed))

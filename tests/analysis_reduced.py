@@ -42,7 +42,8 @@ def run_chain(work: Path, *, duration: float, seed: int, in_process: bool = Fals
     md = work / "md"
     _run("md_run", [f"rho0={RHO0}", f"seed={seed}", f"duration={duration}", *MD_SCENE, f"out_dir={md}"], ROOT)
     traj = md / "trajectory.h5"
-    _run("bin_fields", [f"trajectory={traj}", "fields.n_regions=5", "fig1.t_end=1.0",
+    _run("bin_fields", [f"trajectory={traj}", "fields.n_regions=5", "fig1.t_end=1.0", "scene.length=7.5",
+                        "scene.width=1.2", f"scene.rho0={RHO0}",
                         f"out_dir={work / 'bf'}", f"figures_dir={work / 'bf'}"], ROOT)
     _run("flux_density", [f"fields_file={work / 'bf' / 'fields.h5'}", "flux.n_blocks=10",
                           f"out_dir={work / 'fd'}", f"figures_dir={work / 'fd'}"], ROOT)

@@ -22,6 +22,7 @@ MD = ["rho0=15", "seed=0", "duration=4.0", "tube.length=6.0", "progress=false"]
 CHAIN = [
     ("md_run", [*MD, "out_dir=data/md"]),
     ("bin_fields", ["trajectory=data/md/trajectory.h5", "fields.n_regions=6", "fig1.t_end=1.0",
+                    "scene.length=6.0", "scene.rho0=15",
                     "out_dir=data/bf", "figures_dir=data/bf"]),
     # a 4 s record: 2 s of steady data kept (the paper scene keeps 5), probes of 0.25 s (not 0.5)
     ("flux_density", ["fields_file=data/bf/fields.h5", "flux.n_blocks=5", "steady.min_remaining=2.0",

@@ -1,7 +1,11 @@
 """What binning a trajectory into fields (kinwave.analysis.fields, the paper's Fig. 1 measurement)
 checks before it trusts its input: the config of stage bin_fields, the trajectory file (its
-catalogue hash, whether HDF5 reads it whole, whether its run finished) and its frames (enough of
-them, finite positions and velocities, evenly spaced in time).
+catalogue hash, whether HDF5 reads it whole, whether its run finished, the datasets it must hold
+with as many frames of each, its box against its parameters, its scene against the config's) and
+its frames (enough of them, finite positions and velocities, evenly spaced in time); and what
+reading a fields file (bin_fields' output, read by flux_density) checks of it. Each failure is
+one line naming the file and what is wrong: a fields file given where a trajectory belongs, or
+the reverse, is named as such.
 
 A NaN in a velocity field means an empty region (kinwave.analysis.fields); a NaN coming in from the
 trajectory would be indistinguishable from it, so it is refused here, named by file, frame and disc.
@@ -9,10 +13,12 @@ trajectory would be indistinguishable from it, so it is refused here, named by f
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+import h5py
 import numpy as np
 
 from kinwave.io import catalog
@@ -24,18 +30,34 @@ from kinwave.io.hdf5_check import check_hdf5
 _SPACING_RTOL = 1e-6
 
 
+# What binning reads of an md_run trajectory (kinwave.md.h5md's layout), and what a fields file
+# (kinwave.analysis.fields.save) holds that a trajectory does not.
+_TRAJECTORY = ("particles/tube/position/value", "particles/tube/position/time",
+               "particles/tube/velocity/value", "particles/tube/box/edges")
+_FIELDS = ("time", "count", "velocity")
+_FIELDS_ATTRS = ("length", "width", "n_regions")
+# A box edge and the parameter W or L of the same run are the same double: any difference is another run.
+_SCENE_RTOL = 1e-9
+
+
 class TrajectoryError(ValueError):
     """A trajectory that cannot be binned; the message names the file (and the frame and disc)."""
 
 
+class FieldsFileError(ValueError):
+    """A fields file that cannot be read; the message names the file and what is wrong with it."""
+
+
 def check_config(conf: Mapping[str, Any]) -> None:
     """Every value of a bin_fields config (conf/bin_fields.yaml), before any file is read."""
-    cc.integer(conf, "seed", lo=0)
+    cc.integer(conf, "seed", lo=0, hi=cc.SEED_MAX)
     cc.text(conf, "trajectory")
     cc.integer(conf, "fields.n_regions", lo=1, hi=100_000)
     cc.number(conf, "fields.sample_interval", lo=0.0, lo_open=True)
     t0 = cc.number(conf, "fig1.t_start", lo=0.0)
     cc.number(conf, "fig1.t_end", lo=t0, lo_open=True)
+    for key in ("scene.width", "scene.length", "scene.rho0"):
+        cc.number(conf, key, lo=0.0, lo_open=True)
     cc.text(conf, "out_dir")
     cc.text(conf, "figures_dir")
 
@@ -47,7 +69,11 @@ def check_file(path: str | Path, *, require_catalogued: bool) -> None:
     p = Path(path)
     if not p.is_file():
         raise TrajectoryError(f"trajectory {p}: no such file (run the md_run stage that writes it)")
-    entry = catalog.entry_for(p.resolve(), p.resolve().parent)
+    try:
+        entry = catalog.entry_for(p.resolve(), p.resolve().parent, strict=require_catalogued)
+    except catalog.CatalogError as exc:
+        raise TrajectoryError(f"trajectory {p}: {exc}; restore it (git or dvc checkout) or rerun the md_run "
+                              f"stage that wrote the trajectory") from None
     if entry is not None:
         if catalog.sha256_of(p) != entry["sha256"]:
             raise TrajectoryError(f"trajectory {p} has changed since it was registered (sha256 no longer "
@@ -55,7 +81,80 @@ def check_file(path: str | Path, *, require_catalogued: bool) -> None:
     elif require_catalogued:
         raise TrajectoryError(f"trajectory {p} has no catalogue entry (no index *{catalog.INDEX_SUFFIX} in "
                               f"{p.parent} lists it): it was not written by a finished md_run stage")
-    check_hdf5(p)
+    check_layout(p, check_hdf5(p))
+
+
+def check_layout(path: Path, shapes: Mapping[str, tuple[int, ...] | None]) -> None:
+    """The datasets binning reads are there (``shapes``: every dataset of the file and its shape,
+    kinwave.io.hdf5_check), with as many frames of positions as of velocities and times, the same
+    discs in both, and box edges equal to the file's parameters W and L."""
+    if not any(name.startswith("particles/") for name in shapes) and all(name in shapes for name in _FIELDS):
+        raise TrajectoryError(f"{path} is a fields file (bin_fields' output), not a trajectory: give the "
+                              f"trajectory.h5 of an md_run stage")
+    missing = [name for name in _TRAJECTORY if name not in shapes]
+    if missing:
+        raise TrajectoryError(f"trajectory {path} lacks {', '.join('/' + m for m in missing)}: not a whole "
+                              f"md_run trajectory")
+    pos, vel = shapes["particles/tube/position/value"], shapes["particles/tube/velocity/value"]
+    times = shapes["particles/tube/position/time"]
+    if pos is None or vel is None or times is None or len(pos) != 3 or pos != vel or times[0] != pos[0]:
+        raise TrajectoryError(f"trajectory {path}: positions {pos}, velocities {vel} and times {times} do "
+                              f"not agree (must be (frames, discs, 2), the same, and (frames,))")
+    with h5py.File(path, "r") as fh:
+        edges = np.asarray(fh["particles/tube/box/edges"][()], dtype=float).ravel()
+        params = dict(fh["parameters"].attrs) if "parameters" in fh else {}
+    if edges.shape != (2,) or not (edges > 0).all():
+        raise TrajectoryError(f"trajectory {path}: box edges {edges.tolist()} are not [W, L] > 0")
+    stated = [(name, float(params[name]), edge) for name, edge in zip(("W", "L"), edges) if name in params]
+    off = [f"{name} = {value:g} but the box edge is {edge:g}" for name, value, edge in stated
+           if not math.isclose(value, edge, rel_tol=_SCENE_RTOL)]
+    if off:
+        raise TrajectoryError(f"trajectory {path}: its parameters and its box disagree ({'; '.join(off)})")
+    if "n_particles" in params and int(params["n_particles"]) != pos[1]:
+        raise TrajectoryError(f"trajectory {path} holds {pos[1]} discs, its parameters say n_particles = "
+                              f"{int(params['n_particles'])}")
+
+
+def check_scene(path: str | Path, scene: Mapping[str, float]) -> None:
+    """The trajectory is of the scene the config names (``scene.width``, ``scene.length``,
+    ``scene.rho0`` against the file's parameters W, L, rho0): a trajectory of another scene would
+    be binned into regions of another size without a word."""
+    with h5py.File(path, "r") as fh:
+        params = dict(fh["parameters"].attrs) if "parameters" in fh else {}
+    keys = (("width", "W"), ("length", "L"), ("rho0", "rho0"))
+    absent = [symbol for _, symbol in keys if symbol not in params]
+    if absent:
+        raise TrajectoryError(f"trajectory {path} records no {', '.join(absent)} in /parameters: not "
+                              f"written by md_run, its scene unknown")
+    off = [(key, symbol, float(params[symbol])) for key, symbol in keys
+           if not math.isclose(float(params[symbol]), float(scene[key]), rel_tol=_SCENE_RTOL)]
+    if off:
+        said = "; ".join(f"{symbol} = {value:g} (config scene.{key} = {scene[key]:g})" for key, symbol, value in off)
+        fix = " ".join(f"scene.{key}={value:g}" for key, _, value in off)
+        raise TrajectoryError(f"trajectory {path} is of another scene: {said}; to bin it, pass {fix}")
+
+
+def check_fields_file(path: str | Path) -> None:
+    """A fields file (kinwave.analysis.fields.save) that reads whole, with its datasets, attributes
+    and shapes: times (frames,), counts and velocities (frames, n_regions)."""
+    p = Path(path)
+    if not p.is_file():
+        raise FieldsFileError(f"fields file {p}: no such file (run the bin_fields stage that writes it)")
+    shapes = check_hdf5(p)
+    if any(name.startswith("particles/") for name in shapes):
+        raise FieldsFileError(f"{p} is a trajectory (md_run's output), not a fields file: bin it with the "
+                              f"bin_fields stage and give its fields.h5")
+    missing = [f"/{name}" for name in _FIELDS if name not in shapes]
+    with h5py.File(p, "r") as fh:
+        missing += [f"attribute {name}" for name in _FIELDS_ATTRS if name not in fh.attrs]
+        missing += [] if "md_parameters" in fh else ["/md_parameters"]
+        n_regions = int(fh.attrs["n_regions"]) if "n_regions" in fh.attrs else None
+    if missing:
+        raise FieldsFileError(f"fields file {p} lacks {', '.join(missing)}: not written by bin_fields")
+    times, counts, velocity = (shapes[name] for name in _FIELDS)
+    if times is None or counts is None or len(times) != 1 or counts != (times[0], n_regions) or velocity != counts:
+        raise FieldsFileError(f"fields file {p}: time {times}, count {counts} and velocity {velocity} do not "
+                              f"agree with its {n_regions} regions (must be (frames,), (frames, regions) twice)")
 
 
 def check_frames(path: str | Path, times: np.ndarray, positions: np.ndarray, velocities: np.ndarray) -> None:

@@ -19,6 +19,7 @@ Density = count / (region length * W) in cm^-2; velocity = mean v_y of the parti
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -173,9 +174,10 @@ def save(path: str | Path, fields: Fields, prov: dict[str, Any]) -> Path:
 
 
 def load(path: str | Path) -> Fields:
-    """Read a field file written by :func:`save`."""
+    """Read a field file written by :func:`save` (checked first: kinwave.analysis.field_inputs)."""
     import h5py
 
+    field_inputs.check_fields_file(path)
     with h5py.File(path, "r") as fh:
         params = {k: (v.item() if hasattr(v, "item") else v) for k, v in fh["md_parameters"].attrs.items()}
         return Fields(fh["time"][()], fh["count"][()], fh["velocity"][()],
@@ -183,13 +185,14 @@ def load(path: str | Path) -> Fields:
 
 
 def from_h5md(path: str | Path, *, n_regions: int, sample_interval: float,
-              require_catalogued: bool = False) -> Fields:
+              require_catalogued: bool = False, scene: Mapping[str, float] | None = None) -> Fields:
     """Fields of an H5MD trajectory written by ``stages/md_run.py`` (MD contract layout).
 
     The tube size comes from ``/particles/tube/box/edges`` = [W, L]; ``/parameters`` attributes are
     carried along in ``Fields.parameters``. Before binning, the file and its frames are checked
     (:mod:`kinwave.analysis.field_inputs`: its catalogue hash, if it has an entry, which
-    ``require_catalogued`` demands; HDF5 integrity; at least 2 frames, finite values, no gaps) and
+    ``require_catalogued`` demands; HDF5 integrity; its datasets; at least 2 frames, finite values,
+    no gaps; given ``scene`` (width, length, rho0), the run's scene against it) and
     the memory the frames need is compared with what there is; an incomplete trajectory is refused
     by the loader.
     """
@@ -204,6 +207,8 @@ def from_h5md(path: str | Path, *, n_regions: int, sample_interval: float,
     fits_in_memory(f"binning {n_frames} frames of {n_discs} discs of {path}", n_frames * n_discs * 2 * 2 * 12)
     traj = h5md.load(path)
     field_inputs.check_frames(path, traj.times, traj.positions, traj.velocities)
+    if scene is not None:
+        field_inputs.check_scene(path, scene)
     with h5py.File(path, "r") as fh:
         width, length = (float(x) for x in fh["particles/tube/box/edges"][()])
         params = {k: (v.item() if hasattr(v, "item") else v) for k, v in fh["parameters"].attrs.items()}

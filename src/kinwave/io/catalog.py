@@ -357,20 +357,28 @@ def list_entries(root: str | os.PathLike[str] | None = None, stage: str | None =
     return out
 
 
-def entry_for(path: str | os.PathLike[str], root: str | os.PathLike[str] | None = None) -> dict[str, Any] | None:
-    """The entry registered for the file at ``path`` (as it was registered), or None."""
+def entry_for(path: str | os.PathLike[str], root: str | os.PathLike[str] | None = None, *,
+              strict: bool = False) -> dict[str, Any] | None:
+    """The entry registered for the file at ``path`` (as it was registered), or None. A damaged
+    index of its folder is skipped with a warning, or, if ``strict`` and no intact one lists the
+    file, raises CatalogError naming it (the file may be listed in what cannot be read)."""
     root_p = _root(root)
     rel = _rel(Path(path) if Path(path).is_absolute() else root_p / path, root_p)
+    damaged = []
     for index in sorted(Path(root_p / rel).parent.glob("*" + INDEX_SUFFIX)):
         try:
             obj = _parse_index(index)
         except CatalogError as exc:
-            warnings.warn(f"skipped damaged catalogue file {index}: {exc}", CatalogWarning, stacklevel=2)
+            damaged.append((index, exc))
             continue
         for run in obj["runs"]:
             for out in run["outputs"]:
                 if out["file"] == Path(rel).name:
                     return _flat(root_p, index, obj["stage"], run, out)
+    if damaged and strict:
+        raise CatalogError("; ".join(f"catalogue index {index} is damaged ({exc})" for index, exc in damaged))
+    for index, exc in damaged:
+        warnings.warn(f"skipped damaged catalogue file {index}: {exc}", CatalogWarning, stacklevel=2)
     return None
 
 

@@ -42,10 +42,20 @@ def _shown(value: Any) -> str:
     return f"{value!r} ({type(value).__name__})"
 
 
+# The largest seed: a seed is stored as a 64-bit signed integer (an HDF5 attribute of every
+# output's provenance), and numpy's generators take any non-negative one.
+SEED_MAX = 2**63 - 1
+
+
+def bound(x: float) -> str:
+    """A bound of an interval as a message shows it: an integer whole, a float with %g."""
+    return str(x) if isinstance(x, int) else f"{x:g}"
+
+
 def _interval(lo: float | None, hi: float | None, lo_open: bool, hi_open: bool) -> str:
     left = "(" if lo_open or lo is None else "["
     right = ")" if hi_open or hi is None else "]"
-    return f"{left}{'-inf' if lo is None else f'{lo:g}'}, {'inf' if hi is None else f'{hi:g}'}{right}"
+    return f"{left}{'-inf' if lo is None else bound(lo)}, {'inf' if hi is None else bound(hi)}{right}"
 
 
 def number(conf: Mapping[str, Any], key: str, *, lo: float | None = None, hi: float | None = None,

@@ -13,6 +13,9 @@ Ranges ride on a field's metadata, made by :func:`positive`, :func:`at_least`, :
 :func:`non_empty` (or :func:`constraint`, of which they are short forms). A range applies to every
 number the field holds (each item of a ``list[float]``), ``non_empty`` to every string and list.
 A field may be left out of the config only if it is made ``omittable`` (a keyword of each helper).
+What ties one key to another (a time that must be one of a list, a bound below another) is the
+dataclass's own static method ``relations(value, key)``, called once its fields have passed; it
+raises :func:`relation_error`.
 
 Every failure raises :class:`kinwave.io.config_check.ConfigError` in that module's words, naming the
 full dotted key (``rows[3].source``), the value and what is allowed; a key of the config that the
@@ -29,7 +32,7 @@ import types
 from collections.abc import Mapping
 from typing import Any, Literal, Union, get_args, get_origin, get_type_hints
 
-from kinwave.io.config_check import ConfigError
+from kinwave.io.config_check import SEED_MAX, ConfigError, bound
 
 _NO_RANGE: dict[str, Any] = {"lo": None, "hi": None, "lo_open": False, "hi_open": False,
                              "finite": True, "non_empty": False}
@@ -40,6 +43,11 @@ def _error(message: str, key: str) -> ConfigError:
     exc = ConfigError(message)
     exc.key = key  # type: ignore[attr-defined]
     return exc
+
+
+def relation_error(key: str, value: Any, must: str) -> ConfigError:
+    """The ConfigError of a ``relations`` check: ``config key 'late.t' = 0.3: must be one of ...``."""
+    return _error(f"{_name(key)} = {value!r}: must be {must}", key)
 
 
 def constraint(*, lo: float | None = None, hi: float | None = None, lo_open: bool = False,
@@ -66,6 +74,11 @@ def at_least(lo: float, *, omittable: bool = False) -> Any:
 def in_range(lo: float, hi: float, *, lo_open: bool = False, hi_open: bool = False, omittable: bool = False) -> Any:
     """Numbers in [lo, hi] (``*_open``: that bound excluded)."""
     return constraint(lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open, omittable=omittable)
+
+
+def seed_range(*, omittable: bool = False) -> Any:
+    """A seed: an integer in [0, SEED_MAX] (what an HDF5 attribute of the provenance holds)."""
+    return constraint(lo=0, hi=SEED_MAX, omittable=omittable)
 
 
 def non_empty(*, omittable: bool = False) -> Any:
@@ -103,7 +116,7 @@ def _interval(meta: Mapping[str, Any]) -> str:
         return ""
     left = "(" if meta["lo_open"] or lo is None else "["
     right = ")" if meta["hi_open"] or hi is None else "]"
-    return f" in {left}{'-inf' if lo is None else f'{lo:g}'}, {'inf' if hi is None else f'{hi:g}'}{right}"
+    return f" in {left}{'-inf' if lo is None else bound(lo)}, {'inf' if hi is None else bound(hi)}{right}"
 
 
 def describe(tp: Any, meta: Mapping[str, Any] = _NO_RANGE) -> str:
@@ -217,6 +230,9 @@ def _check_fields(value: Any, schema: type, key: str) -> None:
             raise _error(f"{_name(_child(key, f.name))} is missing (must be {describe(hints[f.name], meta)})",
                          _child(key, f.name))
         _check(value[f.name], hints[f.name], _child(key, f.name), meta)
+    relations = getattr(schema, "relations", None)
+    if relations is not None:
+        relations(value, key)
 
 
 def _check_union(value: Any, tp: Any, args: tuple[Any, ...], key: str, meta: Mapping[str, Any]) -> None:

@@ -21,24 +21,11 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.integrate import solve_ivp
-from scipy.special import beta
 
 from kinwave.md.engine import run
 from kinwave.md.params import Grains, Tube
 from kinwave.md.state import State
-
-HERTZ_CONSTANT = 0.8 * beta(0.4, 0.5) * 1.25**0.4  # = 3.21807...
-
-
-def effective_mass(grains: Grains, wall: bool) -> float:
-    """m_e: m/2 for two equal discs, m for a disc and a wall (m_j = infinity)."""
-    return grains.mass if wall else 0.5 * grains.mass
-
-
-def hertz_contact_time(grains: Grains, speed: float, wall: bool = False) -> float:
-    """t_c = 3.21807 (m_e/k_n)^{2/5} v^{-1/5} of the undamped Hertz contact (s)."""
-    return HERTZ_CONSTANT * (effective_mass(grains, wall) / grains.k_n) ** 0.4 * speed**-0.2
-
+from kinwave.md.step_limits import HERTZ_CONSTANT, effective_mass, hertz_contact_time
 
 @dataclass(frozen=True)
 class Contact:

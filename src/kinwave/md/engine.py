@@ -19,6 +19,7 @@ import numpy as np
 from kinwave import numba_cache  # noqa: F401  (sets NUMBA_CACHE_DIR before numba loads)
 from kinwave.io.config_check import fits_in_memory
 from kinwave.md import integrators as _int
+from kinwave.md import step_limits
 from kinwave.md.forces import P_A, accelerations_half_csr, force_params, half_work_arrays
 from kinwave.md.neighbours import build_csr, capacity, owners
 from kinwave.md.params import Grains, Tube, validate, validate_dt
@@ -125,26 +126,26 @@ def _start_history(state: State, integrator: str, dt: float, ws: _Workspace) -> 
     return np.stack([dt**2 / 2 * a0, dt**3 / 6 * d1, dt**4 / 24 * d2, dt**5 / 120 * d3])
 
 
-def _blow_up_message(ws: _Workspace, step: int, time: float, dt: float, speed: float) -> str:
-    """What stopped the run (``speed``: of the disc the kernel named, cm/s)."""
+def _blow_up_message(ws: _Workspace, step: int, time: float, dt: float, speed: float,
+                     tube: Tube, grains: Grains) -> str:
+    """What stopped the run and its likely cause (``speed``: of the disc the kernel named, cm/s)."""
     code, _, i, j = (int(v) for v in ws.err)
+    cause = step_limits.likely_cause(tube, grains, dt, speed, ws.max_overlap)
     if code == _int.ERR_NEIGHBOURS:
         return (f"step {step}: a disc has {i} neighbours, more than the list holds ({j}); discs "
-                f"overlap far beyond the guard - time step dt = {dt:g} s is probably too large")
+                f"overlap far beyond the guard; {cause}")
     if code == _int.ERR_STEP:
         return (f"step {step} (t = {time:.6g} s): two discs may close in by {ws.errval[0]:.4g} cm in one "
                 f"step (disc {i}, the farthest from the mean velocity, moves at {speed:.4g} cm/s), more "
                 f"than the limit max_step = {ws.max_step:.4g} cm ({ws.max_step / ws.p[P_A]:g} a): beyond it "
-                f"discs could pass through each other unseen; likely cause: the time step dt = {dt:g} s "
-                f"is too large (or the state unphysical)")
+                f"discs could pass through each other unseen; {cause}")
     if code == _int.ERR_NONFINITE:
         what = f"disc {i} has a non-finite position or velocity"
     else:
         other = {-1: "the left wall", -2: "the right wall"}.get(j, f"disc {j}")
         what = (f"disc {i} overlaps {other} by {ws.errval[0]:.4g} cm, more than the limit "
                 f"{ws.max_overlap:.4g} cm")
-    return (f"step {step} (t = {time:.6g} s): {what}; likely cause: the time step dt = {dt:g} s "
-            f"is too large for the contact stiffness (or k_n too small for the impact speeds)")
+    return f"step {step} (t = {time:.6g} s): {what}; {cause}"
 
 
 def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
@@ -240,7 +241,7 @@ def run(state: State, tube: Tube, grains: Grains, *, dt: float, n_steps: int,
                 bar.update(done, note=f"t = {st.time:.3f} s")
             if done < chunk:
                 named = st.velocities[int(ws.err[2])] if 0 <= ws.err[2] < n else np.zeros(2)
-                raise BlowUpError(_blow_up_message(ws, st.step, st.time, dt, float(np.hypot(*named))))
+                raise BlowUpError(_blow_up_message(ws, st.step, st.time, dt, float(np.hypot(*named)), tube, grains))
             if st.step % sample_every == 0:
                 take()
             if on_checkpoint is not None and st.step % checkpoint_every == 0 and st.step < end:

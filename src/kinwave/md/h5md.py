@@ -22,8 +22,10 @@ opens (:mod:`kinwave.io.h5md_export`).
 
 from __future__ import annotations
 
+import errno
 import getpass
 import os
+import shutil
 from pathlib import Path
 from typing import Any
 
@@ -36,10 +38,19 @@ GROUP = "particles/tube"
 CHUNK_FRAMES = 100
 BUFFER_FRAMES = 1000  # frames held in memory between writes
 _FIELDS = (("position", "cm"), ("velocity", "cm s-1"))
+# Room kept for what HDF5 adds to a write beside the frames (chunk index, attributes): a write is
+# refused before it starts unless the frames, uncompressed, and this much more fit on the disk.
+_METADATA_ROOM = 1 << 20
 
 
 class IncompleteTrajectoryError(RuntimeError):
     """The file is marked incomplete: its run was stopped, crashed or is still going."""
+
+
+def _disk_full(exc: BaseException) -> bool:
+    """Whether an h5py error is HDF5's report of a full disk (a RuntimeError naming errno 28)."""
+    text = str(exc)
+    return f"errno = {errno.ENOSPC}" in text or "No space left on device" in text
 
 
 class Writer:
@@ -121,7 +132,29 @@ class Writer:
             self.flush()
 
     def flush(self) -> None:
-        """Write the buffered frames and flush the file to disk."""
+        """Write the buffered frames and flush the file to disk; a full disk is an OSError (ENOSPC)
+        naming the file, as Python's own writes report it, not HDF5's RuntimeError."""
+        per_frame = 2 * (self._values["position"].shape[1] * 2 * 4 + 8 + 8)
+        self._check_room(self._held * per_frame)
+        try:
+            self._write_held()
+        except RuntimeError as exc:
+            if _disk_full(exc):
+                raise OSError(errno.ENOSPC, f"No space left on device writing {self._fh.filename}") from None
+            raise
+
+    def _check_room(self, nbytes: int) -> None:
+        """OSError (ENOSPC) unless ``nbytes`` and _METADATA_ROOM fit on the file's disk. Asked before
+        HDF5 writes: once one of its writes has failed on a full disk, the library holds the file
+        in a state that it can neither write nor close, and its clean-up at exit crashes the
+        interpreter (a segmentation fault, after a traceback per object). Refused here, the file
+        holds nothing unwritten and closes cleanly (:meth:`abandon`)."""
+        free = shutil.disk_usage(Path(self._fh.filename).parent).free
+        if free < nbytes + _METADATA_ROOM:
+            raise OSError(errno.ENOSPC, f"No space left on device writing {self._fh.filename}: {free} bytes "
+                                        f"free, {nbytes + _METADATA_ROOM} needed for the next frames")
+
+    def _write_held(self) -> None:
         k = self._held
         if k:
             n0 = int(self._fh[f"{GROUP}/position/value"].shape[0])
@@ -143,13 +176,19 @@ class Writer:
     def close(self, complete: bool) -> None:
         """Write what is buffered, set the ``complete`` attribute and close the file."""
         self.flush()
-        self._fh.attrs["complete"] = bool(complete)
-        self._fh.close()
+        self._check_room(0)
+        try:
+            self._fh.attrs["complete"] = bool(complete)
+            self._fh.close()
+        except RuntimeError as exc:
+            if _disk_full(exc):
+                raise OSError(errno.ENOSPC, f"No space left on device writing {self._fh.filename}") from None
+            raise
 
 
     def abandon(self) -> None:
-        """Close the file after a failed write, without writing more (a full disk would fail again);
-        the file stays marked incomplete."""
+        """Close the file after a failed write, without writing more frames; the file stays marked
+        incomplete (after a write refused by the room check, it closes cleanly)."""
         try:
             self._fh.close()
         except (OSError, RuntimeError, ValueError):

@@ -58,6 +58,13 @@ class DiskFullError(OSError):
     """No space was left to write a checkpoint or the trajectory; what was saved before is kept."""
 
 
+class RunInterrupted(KeyboardInterrupt):
+    """Ctrl-C stopped a run: the message says where, and which checkpoint is kept; a rerun of the
+    same command resumes from it (``resumable``, which the stage wrapper reads to say so)."""
+
+    resumable = True
+
+
 class _Frames:
     """The frames taken since the last checkpoint, held as the trajectory stores them (float32)."""
 
@@ -138,18 +145,26 @@ def run(scene: Scene, rho0: float, seed: int, *, integrator: str, folder: Path, 
     if state.step >= n_total:
         return state
     frames = _Frames(state.n_particles, checkpoint_every // sample_every + 1)
+    saved = state.time if not fresh else None   # the time of the last checkpoint kept
 
     def on_checkpoint(full: State) -> None:  # after the frame of the same step is taken
-        nonlocal count
+        nonlocal count, saved
         _save(folder / _SEGMENT.format(count), full, {"fingerprint": fp, "index": count}, frames.arrays())
         count += 1
         frames.held = 0
+        saved = full.time
 
-    traj = run_engine(state, scene.tube, scene.grains, dt=scene.dt, n_steps=n_total - state.step,
-                      integrator=integrator, sample_every=sample_every, progress=progress,
-                      skin=scene.skin, max_overlap=scene.max_overlap, max_step=max_step,
-                      on_sample=frames.append, keep=False, include_start=fresh,
-                      on_checkpoint=on_checkpoint, checkpoint_every=checkpoint_every)
+    try:
+        traj = run_engine(state, scene.tube, scene.grains, dt=scene.dt, n_steps=n_total - state.step,
+                          integrator=integrator, sample_every=sample_every, progress=progress,
+                          skin=scene.skin, max_overlap=scene.max_overlap, max_step=max_step,
+                          on_sample=frames.append, keep=False, include_start=fresh,
+                          on_checkpoint=on_checkpoint, checkpoint_every=checkpoint_every)
+    except KeyboardInterrupt:
+        reached = frames.times[frames.held - 1] if frames.held else (saved or 0.0)
+        kept = (f"the checkpoint at t = {saved:.6g} s is kept in {folder}" if saved is not None
+                else "no checkpoint was written yet, the rerun starts from the beginning")
+        raise RunInterrupted(f"at t = {reached:.6g} s of {scene.duration:g} s simulated; {kept}") from None
     on_checkpoint(traj.final)
     return traj.final
 
@@ -170,6 +185,9 @@ def write_trajectory(path: Path, folder: Path, *, box: tuple[float, float], para
     except BaseException as exc:
         writer.abandon()
         path.unlink(missing_ok=True)
+        if isinstance(exc, KeyboardInterrupt):
+            raise RunInterrupted(f"while writing the trajectory {path} of the finished run; its checkpoints "
+                                 f"in {folder} are kept") from None
         if isinstance(exc, OSError) and (exc.errno in (errno.ENOSPC, errno.EDQUOT) or "errno = 28" in str(exc)):
             raise DiskFullError(errno.ENOSPC, f"No space left on device writing the trajectory {path}; "
                                               f"the run's checkpoints in {folder} are kept: free some "

@@ -4,11 +4,14 @@ memory and disk the run will need against what the machine has.
 
 :func:`check` raises :class:`kinwave.io.config_check.ConfigError` naming the key, its value and
 the allowed range, or :class:`kinwave.io.config_check.ResourceError` saying how much memory or
-disk is needed and how much there is.
+disk is needed and how much there is; a ``dt`` that resolves a contact in too few steps is a
+:class:`kinwave.md.step_limits.ResolutionWarning`, not an error: the run is valid, only coarse (the
+stage md_speed_vs_error runs such steps on purpose, to measure what they cost in accuracy).
 """
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,6 +22,7 @@ from kinwave.md.h5md import CHUNK_FRAMES
 from kinwave.md.integrators import INTEGRATORS
 from kinwave.md.neighbours import capacity
 from kinwave.md.params import Grains, Tube, max_density, validate
+from kinwave.md.step_limits import ResolutionWarning, resolution_warning
 
 # Bytes a disc costs in the engine outside the neighbour list: positions, velocities, up to four
 # history arrays, the predictor and acceleration arrays, the list's reference positions and
@@ -59,7 +63,7 @@ def check(conf: Mapping[str, Any], *, out_dir: str | Path | None = None,
     both counted at the uncompressed 16 bytes a disc and frame (the file's compression is not
     counted on: it depends on the data).
     """
-    cc.integer(conf, "seed", lo=0)
+    cc.integer(conf, "seed", lo=0, hi=cc.SEED_MAX)
     cc.choice(conf, "integrator", INTEGRATORS)
     dt = cc.number(conf, "dt", lo=0.0, lo_open=True)
     tube = Tube(width=cc.number(conf, "tube.width", lo=0.0, lo_open=True),
@@ -81,7 +85,7 @@ def check(conf: Mapping[str, Any], *, out_dir: str | Path | None = None,
     if n < 1:
         raise cc.ConfigError(f"config key 'rho0' = {rho0!r}: gives no disc in the tube's "
                              f"{tube.width * tube.length:g} cm^2; must be >= {0.5 / (tube.width * tube.length):g}")
-    cc.number(conf, "init.velocity_scale", lo=0.0)
+    velocity_scale = cc.number(conf, "init.velocity_scale", lo=0.0)
     cc.number(conf, "init.jitter", lo=0.0, hi=1.0)
     skin = cc.number(conf, "engine.skin", lo=0.0, hi=2.0 * a, lo_open=True)
     max_overlap = cc.number(conf, "engine.max_overlap", lo=0.0, hi=1.0, lo_open=True, hi_open=True)
@@ -91,6 +95,9 @@ def check(conf: Mapping[str, Any], *, out_dir: str | Path | None = None,
     ckpt_frames = cc.whole_multiple(conf, "checkpoint_interval", sample_every * dt, "sample_interval")
     cc.boolean(conf, "progress")
     cc.text(conf, "out_dir")
+    coarse = resolution_warning(tube, grains, dt, velocity_scale)
+    if coarse is not None:
+        warnings.warn(coarse, ResolutionWarning, stacklevel=2)
 
     plan = RunPlan(n_particles=n, n_steps=n_steps, sample_every=sample_every,
                    checkpoint_every=ckpt_frames * sample_every, n_frames=n_steps // sample_every + 1)

@@ -5,6 +5,10 @@ Every job of a multirun runs under the stage wrapper and leaves its own record
 overlap, so none of them, nor their sum, is what the sweep took. This Hydra callback, configured
 for every stage in conf/base/hydra.yaml, writes ``.kinwave/runs/<job name>/multirun-<key>.json``
 when a multirun ends: when it started, its wall time and the command-line arguments, which ``scripts/stage_times.py`` matches to a DVC stage's command.
+
+When a multirun starts, the same callback stops it (exit 2, one line) if a sweep of its command
+line or of ``hydra.sweeper.params`` has no value (``seed=range(0)``): Hydra would launch no job
+and exit 0, as if the sweep had been run.
 """
 
 from __future__ import annotations
@@ -31,6 +35,11 @@ class MultirunRecord(Callback):
         self._clock = 0.0
 
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
+        empty = empty_sweeps(config)
+        if empty:
+            print(f"[kinwave] stage {config.hydra.job.name} failed: the multirun would launch no job: "
+                  f"{', '.join(repr(e) for e in empty)} sweeps no value", file=sys.stderr, flush=True)
+            raise SystemExit(2)
         self._started, self._clock = provenance.now_utc(), time.perf_counter()
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
@@ -38,6 +47,17 @@ class MultirunRecord(Callback):
             return
         write(str(config.hydra.job.name), sys.argv[1:], started=self._started,
               wall_s=time.perf_counter() - self._clock, root=project_root())
+
+
+def empty_sweeps(config: DictConfig) -> list[str]:
+    """The sweeps of a multirun (``hydra.sweeper.params`` and the command line's overrides, as
+    Hydra's basic sweeper reads them) that have no value: each makes the sweep launch no job."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    params = config.hydra.sweeper.get("params") or {}
+    lines = [f"{k}={v}" for k, v in params.items()] + list(config.hydra.overrides.task)
+    return [o.input_line for o in OverridesParser.create().parse_overrides(lines)
+            if o.is_sweep_override() and o.is_discrete_sweep() and not list(o.sweep_string_iterator())]
 
 
 def write(stage: str, argv: list[str], *, started: str, wall_s: float, root: Path) -> Path:

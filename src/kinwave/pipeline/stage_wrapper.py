@@ -32,7 +32,9 @@ What the wrapper guarantees, so that no stage has to:
   range, one of kinwave's own errors, an OSError such as a full disk) ends with exit code 2 and
   one line naming the error, no traceback (``KINWAVE_TRACEBACK=1`` shows it); so does a command
   line Hydra cannot compose (an unknown key, an override it cannot parse), with Hydra's message;
-  anything else is a bug and keeps its traceback (exit 1);
+  anything else is a bug and keeps its traceback (exit 1); Ctrl-C ends it with one line too (exit
+  130): where it stopped and, for a stage that keeps checkpoints, what is kept and the command that
+  resumes;
 - the stage's wall time and the run's provenance that varies from run to run (time, host, commit)
   go to an untracked record under ``.kinwave/`` (:func:`write_run_record`), never into the outputs.
 
@@ -50,8 +52,10 @@ import hashlib
 import json
 import os
 import re
+import shlex
 import sys
 import time
+import warnings
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -268,11 +272,41 @@ def _log(message: str) -> None:
     print(f"[kinwave] {message}", file=sys.stderr, flush=True)
 
 
+@contextmanager
+def _one_line_warnings(name: str) -> Iterator[None]:
+    """Show each warning of kinwave's own (a coarse time step, a replaced catalogue file) as one
+    line, as the failures are; any other warning as Python shows it."""
+    original = warnings.showwarning
+
+    def show(message: Warning | str, category: type[Warning], filename: str, lineno: int,
+             file: TextIO | None = None, line: str | None = None) -> None:
+        if category.__module__.startswith("kinwave."):
+            _log(f"stage {name}: warning: {message}")
+        else:
+            original(message, category, filename, lineno, file, line)
+
+    warnings.showwarning = show
+    try:
+        yield
+    finally:
+        warnings.showwarning = original
+
+
 def _reported(exc: BaseException) -> bool:
     """Whether ``exc`` is a failure of the input or the surroundings, reported without traceback."""
     if isinstance(exc, (ValueError, OSError, OutputLockedError)):
         return True
     return isinstance(exc, RuntimeError) and type(exc).__module__.startswith("kinwave.")
+
+
+def interrupted_line(name: str, exc: KeyboardInterrupt) -> str:
+    """The one line of a stage stopped by Ctrl-C: where (the exception's message, if any) and, when
+    a rerun resumes (``exc.resumable``), the command that does it: this process's own."""
+    where = f" {exc}" if str(exc) else ""
+    if not getattr(exc, "resumable", False):
+        return f"stage {name} interrupted (Ctrl-C){where}; nothing was written"
+    command = shlex.join(["python", *sys.argv])
+    return f"stage {name} interrupted (Ctrl-C){where}; to resume, rerun: {command}"
 
 
 def check_config(conf: dict[str, Any], config_name: str) -> None:
@@ -299,10 +333,14 @@ def run_stage(name: str, fn: Callable[[DictConfig, Outputs], None], cfg: DictCon
             if isinstance(conf.get(key), str):
                 safe_write.check_writable(conf[key])
         cfg = out.cfg = OmegaConf.create(conf)
-        fn(cfg, out)
+        with _one_line_warnings(name):
+            fn(cfg, out)
         entries = out.commit()
     except BaseException as exc:
         out.discard()
+        if isinstance(exc, KeyboardInterrupt) and not os.environ.get("KINWAVE_TRACEBACK"):
+            _log(interrupted_line(name, exc))
+            raise SystemExit(130) from None
         if _reported(exc) and not os.environ.get("KINWAVE_TRACEBACK"):
             _log(f"stage {name} failed: {type(exc).__name__}: {exc}")
             raise SystemExit(2) from None

@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from kinwave.io.config_schema import at_least, in_range, non_empty, positive
+from kinwave.io.config_schema import at_least, in_range, non_empty, positive, seed_range
 from kinwave.pipeline.schemas.base import Base
 from kinwave.pipeline.schemas.paper import Paper
 from kinwave.pipeline.schemas.sweep import Sweep
@@ -103,7 +103,7 @@ class Config(Base):
 
     paper: Paper
     sweep: Sweep
-    seed: int = at_least(0)
+    seed: int = seed_range()
     physics: Physics
     closure: Closure
     inputs: Inputs

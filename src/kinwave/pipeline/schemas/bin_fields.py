@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from kinwave.pipeline.schemas.analysis.fields import Fields
+from kinwave.io.config_schema import positive, seed_range
 from kinwave.pipeline.schemas.base import Base
 from kinwave.pipeline.schemas.paper import Paper
 
@@ -20,12 +21,22 @@ class Fig1:
 
 
 @dataclass(frozen=True)
+class Scene:
+    """bin_fields.scene: the scene the trajectory must be of."""
+
+    width: float = positive()    # W, cm
+    length: float = positive()   # L, cm
+    rho0: float = positive()     # particles per cm^2
+
+
+@dataclass(frozen=True)
 class Config(Base):
     """conf/bin_fields.yaml as stage bin_fields receives it."""
 
     paper: Paper
     fields: Fields
-    seed: int
+    seed: int = seed_range()
     trajectory: str              # an md_run trajectory (H5MD)
+    scene: Scene
     fig1: Fig1
     accuracy: dict[str, Any]     # free-form notes

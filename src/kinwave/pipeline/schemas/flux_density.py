@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from kinwave.io.config_schema import at_least, non_empty, positive
+from kinwave.io.config_schema import at_least, non_empty, positive, seed_range
 from kinwave.pipeline.schemas.analysis.steady import Steady
 from kinwave.pipeline.schemas.base import Base
 from kinwave.pipeline.schemas.paper import Paper
@@ -42,7 +42,7 @@ class Config(Base):
 
     paper: Paper
     steady: Steady
-    seed: int = at_least(0)
+    seed: int = seed_range()
     fields_file: str = non_empty()    # output of stage bin_fields
     flux: Flux
     paper_window: PaperWindow

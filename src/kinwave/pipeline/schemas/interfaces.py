@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from kinwave.io.config_schema import at_least, positive
+from kinwave.io.config_schema import at_least, constraint, positive, relation_error, seed_range
 from kinwave.pipeline.schemas.base import Base
 from kinwave.pipeline.schemas.paper import Paper
 
@@ -31,12 +31,18 @@ class Contrast:
     t_max_log: float = positive()
     n_log: int = at_least(2)
 
+    @staticmethod
+    def relations(value: dict[str, Any], key: str) -> None:
+        if not value["t_max_log"] > value["t_min_log"]:
+            raise relation_error(f"{key}.t_max_log", value["t_max_log"],
+                                 f"greater than {key}.t_min_log = {value['t_min_log']!r}")
+
 
 @dataclass(frozen=True)
 class Slope:
     """interfaces.slope: the measured initial slope of M(t)."""
 
-    t_over_tc: list[float] = positive()   # fit times in units of t_c = L R^2 / (N0 J0 W)
+    t_over_tc: list[float] = constraint(lo=0, lo_open=True, non_empty=True)  # fit times in units of t_c = L R^2 / (N0 J0 W)
     runs: int = at_least(2)
 
 
@@ -45,7 +51,12 @@ class Late:
     """interfaces.late: the late contrast."""
 
     t: float = positive()
-    times: list[float] = positive()
+    times: list[float] = constraint(lo=0, lo_open=True, non_empty=True)
+
+    @staticmethod
+    def relations(value: dict[str, Any], key: str) -> None:
+        if value["t"] not in value["times"]:
+            raise relation_error(f"{key}.t", value["t"], f"one of {key}.times = {value['times']!r}")
 
 
 @dataclass(frozen=True)
@@ -62,7 +73,7 @@ class March:
     """interfaces.march: time marching against the exact event-driven solver."""
 
     n0: int = at_least(1)
-    steps: list[int] = at_least(1)   # dt = t_max_log / steps
+    steps: list[int] = constraint(lo=1, non_empty=True)   # dt = t_max_log / steps
     repeats: int = at_least(1)       # wall times are medians of repeats runs
 
 
@@ -71,7 +82,7 @@ class Config(Base):
     """conf/interfaces.yaml as stage interfaces receives it."""
 
     paper: Paper
-    seed: int = at_least(0)
+    seed: int = seed_range()
     length: float = positive()     # L
     j0: float = positive()         # J0, a quarter of the maximum flux
     r: float = positive()          # R, the density of no flow

@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from kinwave.io.config_schema import at_least, in_range, non_empty, positive
+from kinwave.io.config_schema import at_least, in_range, non_empty, positive, seed_range
 from kinwave.pipeline.schemas.analysis.steady import Steady
 from kinwave.pipeline.schemas.analysis.waves import Waves
 from kinwave.pipeline.schemas.base import Base
@@ -58,7 +58,7 @@ class Config(Base):
     md: Scene                             # conf/md_sweep.yaml with this stage's duration
     steady: Steady
     waves: Waves
-    seed: int = at_least(0)               # base seed
+    seed: int = seed_range()               # base seed
     lengths: list[float] = positive()     # L, cm
     region_sizes: list[float] = positive()   # Delta, cm
     rho0s: list[float] = positive()       # rho_o, particles per cm^2

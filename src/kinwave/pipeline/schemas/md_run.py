@@ -6,6 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from kinwave.io.config_schema import seed_range
 from kinwave.pipeline.schemas.base import Base
 from kinwave.pipeline.schemas.paper import Paper
 
@@ -52,7 +53,7 @@ class Scene:
     """conf/md_run.yaml's own keys: also the node ``md`` or ``scene`` of the stages composing it."""
 
     paper: Paper
-    seed: int
+    seed: int = seed_range()
     rho0: float                  # rho_o, particles per cm^2
     duration: float              # s simulated
     sample_interval: float       # s between frames

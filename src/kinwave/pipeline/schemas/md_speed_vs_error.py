@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from kinwave.io.config_schema import at_least, in_range, non_empty, positive
+from kinwave.io.config_schema import at_least, in_range, non_empty, positive, seed_range
 from kinwave.pipeline.schemas.base import Base
 from kinwave.pipeline.schemas.md_run import Scene
 from kinwave.pipeline.schemas.paper import Paper
@@ -77,7 +77,7 @@ class Config(Base):
     scene: Scene                          # conf/md_run.yaml itself
     paper: Paper
     sweep: Sweep
-    seed: int = at_least(0)
+    seed: int = seed_range()
     integrators: list[str] = non_empty()
     dts: dict[str, list[float]] = positive()   # s, the time steps tried per integrator
     warmup: Duration

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from kinwave.io.config_schema import at_least, non_empty
+from kinwave.io.config_schema import at_least, non_empty, seed_range
 from kinwave.pipeline.schemas.base import Base
 from kinwave.pipeline.schemas.paper import Paper
 
@@ -37,6 +37,6 @@ class Config(Base):
     """conf/metrics.yaml as stage metrics receives it."""
 
     paper: Paper
-    seed: int = at_least(0)
+    seed: int = seed_range()
     inputs: Inputs
     extra: list[Extra]

@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from kinwave.io.config_schema import at_least, non_empty, positive
+from kinwave.io.config_schema import at_least, non_empty, positive, seed_range
 from kinwave.pipeline.schemas.analysis.fields import Fields
 from kinwave.pipeline.schemas.analysis.steady import Steady
 from kinwave.pipeline.schemas.analysis.waves import Waves
@@ -42,7 +42,7 @@ class Config(Base):
     fields: Fields
     steady: Steady
     waves: Waves
-    seed: int = at_least(0)
+    seed: int = seed_range()
     seeds: list[int] = at_least(0)     # independent runs per (variant, rho0)
     workers: int = at_least(1)         # processes
     rho0s: list[float] = positive()    # rho_o, particles per cm^2
