@@ -77,26 +77,26 @@ def resolution_warning(tube: Tube, grains: Grains, dt: float, velocity_scale: fl
 
 
 def likely_cause(tube: Tube, grains: Grains, dt: float, speed: float, max_overlap: float) -> str:
-    """Why a run blew up, in one clause naming the key to change: the damping (gamma x dt above
-    DAMPING_LIMIT), the gravity (even an exact contact at the fall speed overlaps a wall beyond
-    ``max_overlap``, cm), the impact speed (the same at ``speed``, of the disc the guard named:
-    too soft a contact), else the time step (or, where it resolves a contact, the state)."""
+    """Why a run blew up, in one clause naming the key to change, judged from the config, not from
+    the speeds of the blow-up itself: gravity, when even an exact contact at the fall speed overlaps
+    a wall beyond ``max_overlap`` (cm); else the time step, when it resolves a contact at the fall
+    speed (``speed``, of the disc the guard named, without gravity) in fewer than MIN_CONTACT_STEPS
+    steps; else the damping, when gamma x dt exceeds DAMPING_LIMIT; else the time step or the state."""
+    fall = fall_speed(tube)
+    overlap = hertz_max_overlap(grains, fall, wall=True)
+    if overlap > max_overlap:
+        return (f"likely cause: tube.gravity = {tube.gravity:g} cm s^-2 makes falls of sqrt(2 g L) = {fall:.4g} cm/s, "
+                f"at which even an exact Hertz contact overlaps a wall by {overlap:.3g} cm, beyond the limit "
+                f"{max_overlap:.3g} cm (lower tube.gravity or raise grains.k_n)")
+    v = fall if fall > 0 or not math.isfinite(speed) else speed
+    steps = contact_steps(grains, dt, v)
+    if steps < MIN_CONTACT_STEPS:
+        return f"likely cause: the time step dt = {dt:g} s is too large: a contact at {v:.4g} cm/s lasts {steps:.2g} steps of it"
     rates = [(key, g) for key, g in (("grains.gamma_n", grains.gamma_n), ("grains.gamma_s", grains.gamma_s))
              if g * dt > DAMPING_LIMIT]
     if rates:
         key, g = max(rates, key=lambda kg: kg[1])
         return (f"likely cause: the damping {key} = {g:g} s^-1 is too strong for the step: {key} x dt = "
                 f"{g * dt:.3g}, explicit steps of damped contacts are stable below about {DAMPING_LIMIT:g}")
-    fall = fall_speed(tube)
-    v = max(speed, fall) if math.isfinite(speed) else fall
-    for u, who in ((fall, f"tube.gravity = {tube.gravity:g} cm s^-2 makes falls of sqrt(2 g L) = {fall:.4g} cm/s"),
-                   (v, f"discs meet at {v:.4g} cm/s")):
-        overlap = hertz_max_overlap(grains, u, wall=True)
-        if overlap > max_overlap:
-            return (f"likely cause: {who}, at which even an exact Hertz contact overlaps a wall by "
-                    f"{overlap:.3g} cm, beyond the limit {max_overlap:.3g} cm (lower tube.gravity or raise grains.k_n)")
-    steps = contact_steps(grains, dt, v)
-    if steps < MIN_CONTACT_STEPS:
-        return f"likely cause: the time step dt = {dt:g} s is too large: a contact at {v:.4g} cm/s lasts {steps:.2g} steps of it"
     return (f"likely cause: the time step dt = {dt:g} s, though a contact at {v:.4g} cm/s lasts {steps:.2g} steps "
             f"of it, or a state no run of these parameters reaches (discs placed overlapping)")
