@@ -382,9 +382,9 @@ def entry_for(path: str | os.PathLike[str], root: str | os.PathLike[str] | None 
     return None
 
 
-def find(entry_id: str, root: str | os.PathLike[str] | None = None) -> dict[str, Any]:
-    """The entry whose id starts with ``entry_id`` (a unique prefix is enough). Copies of one
-    output in several folders share an id: the first one whose file is intact is returned."""
+def copies(entry_id: str, root: str | os.PathLike[str] | None = None) -> list[dict[str, Any]]:
+    """Every registered copy of the entry whose id starts with ``entry_id`` (a unique prefix is
+    enough): copies of one output in several folders share an id, each with its own path."""
     root_p = _root(root)
     hits = [e for e in scan(root_p).entries if e["id"].startswith(entry_id)]
     if not hits:
@@ -392,6 +392,14 @@ def find(entry_id: str, root: str | os.PathLike[str] | None = None) -> dict[str,
     ids = sorted({e["id"] for e in hits})
     if len(ids) > 1:
         raise CatalogError(f"id prefix {entry_id!r} is ambiguous: {ids}")
+    return hits
+
+
+def find(entry_id: str, root: str | os.PathLike[str] | None = None) -> dict[str, Any]:
+    """The entry whose id starts with ``entry_id``: of its :func:`copies`, the first one whose
+    file is intact (else the first)."""
+    root_p = _root(root)
+    hits = copies(entry_id, root_p)
     return next((e for e in hits if status(e, root_p).state == "ok"), hits[0])
 
 

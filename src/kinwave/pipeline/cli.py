@@ -2,7 +2,7 @@
 
     kinwave catalog search [CONDITION ...] [--columns a,b,c]   runs with parameters and results
     kinwave catalog list [--stage S] [CONDITION ...]           registered files
-    kinwave catalog show ID                                    one entry, its status and run record
+    kinwave catalog show ID                                    one entry, its status and run record (each copy's status)
     kinwave catalog verify                                     non-zero exit on a missing, changed or damaged entry
     kinwave catalog export FILE.csv|.parquet|.json [CONDITION ...] [--columns ...]
     kinwave export TRAJECTORY.h5 TARGET.h5md [--thickness T]   a copy MDAnalysis opens
@@ -93,7 +93,11 @@ def _catalog(args: argparse.Namespace) -> int:
         return 0
     if args.action == "show":
         entry = catalog.find(args.id, root)
-        print(json.dumps({**entry, "status": catalog.status(entry, root).state}, indent=2))
+        shown = {**entry, "status": catalog.status(entry, root).state}
+        every = catalog.copies(entry["id"], root)
+        if len(every) > 1:  # one output registered in several folders: each copy's own status
+            shown["copies"] = [{"path": e["path"], "status": catalog.status(e, root).state} for e in every]
+        print(json.dumps(shown, indent=2))
         return 0
     if args.action == "verify":
         found = catalog.scan(root)
