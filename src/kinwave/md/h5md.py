@@ -53,6 +53,18 @@ def _disk_full(exc: BaseException) -> bool:
     return f"errno = {errno.ENOSPC}" in text or "No space left on device" in text
 
 
+def _check_room(path: str | os.PathLike[str], nbytes: int) -> None:
+    """OSError (ENOSPC) unless ``nbytes`` and _METADATA_ROOM fit on the disk of ``path``. Asked
+    before HDF5 writes: once one of its writes has failed on a full disk, the library holds the file
+    in a state that it can neither write nor close, and its clean-up at exit crashes the interpreter
+    (a segmentation fault, after a traceback per object). Refused here, the file holds nothing
+    unwritten and closes cleanly (:meth:`Writer.abandon`)."""
+    free = shutil.disk_usage(Path(path).parent).free
+    if free < nbytes + _METADATA_ROOM:
+        raise OSError(errno.ENOSPC, f"No space left on device writing {path}: {free} bytes free, "
+                                    f"{nbytes + _METADATA_ROOM} needed for the next frames")
+
+
 class Writer:
     """Append frames to a new trajectory file (:meth:`create`).
 
@@ -80,6 +92,7 @@ class Writer:
         from kinwave.io import provenance as prov
 
         Path(path).parent.mkdir(parents=True, exist_ok=True)
+        _check_room(path, 0)
         fh = h5py.File(path, "w")
         fh.attrs["complete"] = False
         if provenance is not None:
@@ -144,15 +157,7 @@ class Writer:
             raise
 
     def _check_room(self, nbytes: int) -> None:
-        """OSError (ENOSPC) unless ``nbytes`` and _METADATA_ROOM fit on the file's disk. Asked before
-        HDF5 writes: once one of its writes has failed on a full disk, the library holds the file
-        in a state that it can neither write nor close, and its clean-up at exit crashes the
-        interpreter (a segmentation fault, after a traceback per object). Refused here, the file
-        holds nothing unwritten and closes cleanly (:meth:`abandon`)."""
-        free = shutil.disk_usage(Path(self._fh.filename).parent).free
-        if free < nbytes + _METADATA_ROOM:
-            raise OSError(errno.ENOSPC, f"No space left on device writing {self._fh.filename}: {free} bytes "
-                                        f"free, {nbytes + _METADATA_ROOM} needed for the next frames")
+        _check_room(self._fh.filename, nbytes)
 
     def _write_held(self) -> None:
         k = self._held

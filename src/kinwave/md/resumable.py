@@ -175,8 +175,13 @@ def write_trajectory(path: Path, folder: Path, *, box: tuple[float, float], para
     (one segment in memory at a time, written a chunk of frames at a time)."""
     files = segments(folder)
     first = checkpoint.load_frames(files[0])
-    writer = h5md.Writer.create(path, n_particles=first["frame_positions"].shape[1], box=box,
-                                parameters=parameters, provenance=provenance, buffer_frames=h5md.CHUNK_FRAMES)
+    try:
+        writer = h5md.Writer.create(path, n_particles=first["frame_positions"].shape[1], box=box,
+                                    parameters=parameters, provenance=provenance, buffer_frames=h5md.CHUNK_FRAMES)
+    except OSError as exc:
+        path.unlink(missing_ok=True)
+        _raise_if_disk_full(exc, path, folder)
+        raise
     try:
         for k, seg in enumerate(files):
             block = first if k == 0 else checkpoint.load_frames(seg)
@@ -188,12 +193,18 @@ def write_trajectory(path: Path, folder: Path, *, box: tuple[float, float], para
         if isinstance(exc, KeyboardInterrupt):
             raise RunInterrupted(f"while writing the trajectory {path} of the finished run; its checkpoints "
                                  f"in {folder} are kept") from None
-        if isinstance(exc, OSError) and (exc.errno in (errno.ENOSPC, errno.EDQUOT) or "errno = 28" in str(exc)):
-            raise DiskFullError(errno.ENOSPC, f"No space left on device writing the trajectory {path}; "
-                                              f"the run's checkpoints in {folder} are kept: free some "
-                                              f"space and rerun to write it") from None
+        if isinstance(exc, OSError):
+            _raise_if_disk_full(exc, path, folder)
         raise
     return path
+
+
+def _raise_if_disk_full(exc: OSError, path: Path, folder: Path) -> None:
+    """DiskFullError, one line, if ``exc`` is a full disk (or quota) met writing the trajectory."""
+    if exc.errno in (errno.ENOSPC, errno.EDQUOT) or "errno = 28" in str(exc):
+        raise DiskFullError(errno.ENOSPC, f"No space left on device writing the trajectory {path}; "
+                                          f"the run's checkpoints in {folder} are kept: free some "
+                                          f"space and rerun to write it") from None
 
 
 def clear(folder: Path) -> None:
