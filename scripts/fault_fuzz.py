@@ -2,16 +2,19 @@
 
 Two parts:
 
-- bad inputs: every case of :data:`MD_RUN_CASES` and :data:`BIN_FIELDS_CASES` (a config override,
-  or a damaged trajectory) is tried and classed as *rejected clearly* (the stage fails with a
-  message that names the key or the file and shows no traceback), *unclear* (it fails otherwise) or
-  *silent* (it succeeds). ``--inputs process`` runs each case as the stage in a subprocess; the
-  default, ``--inputs library``, makes the same checks in this process (the calls the stage makes
-  before it writes anything), ~100x faster.
+- bad inputs: every case of :data:`MD_RUN_CASES`, :data:`MD_BLOW_UP_CASES`, :data:`INTERFACES_CASES`,
+  :data:`BIN_FIELDS_CASES` and :data:`FLUX_DENSITY_CASES` (a config override, or a damaged or
+  wrong input file), an empty multirun and a catalogue id shared by a lost copy, is tried and
+  classed as *clear* (the stage fails, or for a coarse dt warns, with a message that names the key
+  or the file and shows no traceback), *unclear* (it fails otherwise) or *silent* (it succeeds,
+  or a warning expected is not given). ``--inputs process`` runs each case as the stage in a
+  subprocess; the default, ``--inputs library``, makes the same checks in this process (the calls
+  the stage makes before it writes anything; a blow-up runs the engine on the small scene), ~100x faster.
 - faults: random SIGKILLs of real runs (seeded), some also damaging the newest checkpoint, each
   resumed and compared bit for bit with an uninterrupted run; a second run on a live output folder;
-  mistyped reruns over a finished run; kills of bin_fields; kills of ``dvc repro``; a full disk
-  (a small tmpfs, as root). A fault is *survived* when nothing finished was lost and every resumed
+  mistyped reruns over a finished run; kills of bin_fields; kills of ``dvc repro``; Ctrl-C of a
+  run, resumed by the command its one line names; a full disk (a small tmpfs, as root) while the
+  run checkpoints and while it writes its trajectory. A fault is *survived* when nothing finished was lost and every resumed
   run is bit for bit the uninterrupted one.
 
     python scripts/fault_fuzz.py                       # library inputs, 20 kills, every fault
@@ -80,6 +83,23 @@ MD_RUN_CASES: list[tuple[list[str], str]] = [
     (["out_dir="], "'out_dir'"),
     (["tube.length=1e7"], "of memory"), (["duration=1e7"], "of disk"),
     (["durration=1"], "durration"), (["grains.colour=red"], "grains.colour"),
+    (["seed=99999999999999999999"], "'seed'"), (["seed=9223372036854775808"], "'seed'"),
+    (["dt=2.5e-4", "sample_interval=5e-3"], "warning: config key 'dt'"),   # runs, warned: 3.5 steps a contact
+]
+
+# Blow-ups: the cause the guard must name (the engine run on the small scene).
+MD_BLOW_UP_CASES: list[tuple[list[str], str]] = [
+    (["tube.gravity=1e9"], "likely cause: tube.gravity"), (["grains.gamma_n=1e9"], "likely cause: the damping grains.gamma_n"),
+    (["grains.gamma_n=3e4"], "likely cause: the damping grains.gamma_n"),
+    (["grains.gamma_s=1e9"], "likely cause: the damping grains.gamma_s"),
+    (["dt=1e-3", "sample_interval=5e-3"], "likely cause: the time step dt = 0.001 s is too large"),
+]
+
+INTERFACES_CASES: list[tuple[list[str], str]] = [
+    (["slope.t_over_tc=[]"], "'slope.t_over_tc'"), (["march.steps=[]"], "'march.steps'"),
+    (["late.t=0.3"], "'late.t'"), (["late.times=[]"], "'late.times'"),
+    (["contrast.t_min_log=5", "contrast.t_max_log=2"], "'contrast.t_max_log'"),
+    (["seed=99999999999999999999"], "'seed'"), (["n0=0"], "'n0'"), (["slope.t_over_tc=[0.1,-1]"], "'slope.t_over_tc[1]'"),
 ]
 
 # (overrides, damage of the trajectory or None, what the message must name)
@@ -100,23 +120,37 @@ BIN_FIELDS_CASES: list[tuple[list[str], str | None, str]] = [
     ([], "zero_frames", "holds 0 frames"), ([], "one_frame", "holds 1 frame"),
     ([], "changed", "has changed since it was registered"), ([], "incomplete", "marked incomplete"),
     ([], "unregistered", "has no catalogue entry"), ([], "empty_file", "has changed since it was registered"),
+    ([], "other_scene", "is of another scene"), ([], "box_edges", "its parameters and its box disagree"),
+    ([], "no_velocity", "lacks /particles/tube/velocity/value"), ([], "no_box_edges", "lacks /particles/tube/box/edges"),
+    ([], "no_position_time", "lacks /particles/tube/position/time"), ([], "frames_differ", "do not agree"),
+    ([], "fields_file", "is a fields file"), ([], "damaged_index", "is damaged"),
+    (["seed=99999999999999999999"], None, "'seed'"),
 ]
+
+# (what is given as fields_file, what the message must name)
+FLUX_DENSITY_CASES: list[tuple[str, str]] = [
+    ("trajectory", "is a trajectory (md_run's output), not a fields file"), ("no_velocity", "lacks /velocity"),
+    ("missing", "no such file"), ("short_count", "do not agree"),
+]
+
+# The hand-made trajectory's scene (4 discs in 1 x 3 cm), as bin_fields must be told it.
+SCENE = ["scene.width=1.0", "scene.length=3.0", f"scene.rho0={4 / 3.0!r}"]
 
 
 @dataclass
 class Outcome:
     case: str
     expected: str
-    verdict: str   # "rejected clearly" | "unclear" | "silent"
+    verdict: str   # "clear" | "unclear" | "silent"
     said: str
 
 
 def _classify(case: str, expected: str, error: str | None, traceback_shown: bool) -> Outcome:
     if error is None:
         return Outcome(case, expected, "silent", "exit 0")
-    line = " ".join(error.split())[:160]
+    line = " ".join(error.split())[:200]
     clear = expected in error and not traceback_shown
-    return Outcome(case, expected, "rejected clearly" if clear else "unclear", line)
+    return Outcome(case, expected, "clear" if clear else "unclear", line)
 
 
 _BASE: dict[str, object] = {}
@@ -142,19 +176,52 @@ def _compose(name: str, base: list[str], overrides: list[str]):
     return cfg
 
 
-def _library_md_run(overrides: list[str], work: Path) -> tuple[str | None, bool]:
+def _library_md_run(overrides: list[str], work: Path, blow_up: bool = False) -> tuple[str | None, bool]:
+    """The checks stage md_run makes before it writes (a coarse dt's warning counts as what it
+    says), and with ``blow_up`` the first simulated second of the small scene, as the stage runs it."""
+    import warnings
+
     from kinwave.md import resumable, run_config
+    from kinwave.md.scene import Scene
     from kinwave.pipeline import stage_wrapper
 
     out = work / "lib_out"
     try:
         cfg = _compose("md_run", [*SMALL, f"out_dir={out}"], overrides)
         conf = stage_wrapper.config_dict(cfg)
+        stage_wrapper.check_config(conf, "md_run")   # the schema, as the stage wrapper checks it first
         folder = resumable.work_dir(work, out, resumable.fingerprint(conf))
-        run_config.check(conf, out_dir=conf["out_dir"], work_dir=folder)
+        with warnings.catch_warnings(record=True) as seen:
+            warnings.simplefilter("always")
+            run_config.check(conf, out_dir=conf["out_dir"], work_dir=folder)
+        if blow_up:
+            Scene.from_config({**conf, "duration": 1.0}).run(conf["rho0"], conf["seed"], integrator=conf["integrator"])
     except Exception as exc:  # noqa: BLE001 - every failure is classed
+        clean = isinstance(exc, ValueError) or type(exc).__module__.startswith(("kinwave.", "hydra"))
+        return f"{type(exc).__name__}: {exc}", not clean
+    said = [f"warning: {w.message}" for w in seen if type(w.message).__module__.startswith("kinwave.")]
+    return (" ".join(said) or None), False
+
+
+def _library_interfaces(overrides: list[str]) -> tuple[str | None, bool]:
+    from kinwave.pipeline import stage_wrapper
+
+    try:
+        cfg = _compose("interfaces", ["out_dir=/nonexistent-out"], overrides)
+        stage_wrapper.check_config(stage_wrapper.config_dict(cfg), "interfaces")
+    except Exception as exc:  # noqa: BLE001
         clean = isinstance(exc, ValueError) or "hydra" in type(exc).__module__
         return f"{type(exc).__name__}: {exc}", not clean
+    return None, False
+
+
+def _library_flux_density(fields_file: Path) -> tuple[str | None, bool]:
+    from kinwave.analysis import fields
+
+    try:
+        fields.load(fields_file)
+    except Exception as exc:  # noqa: BLE001
+        return f"{type(exc).__name__}: {exc}", not isinstance(exc, ValueError)
     return None, False
 
 
@@ -166,8 +233,9 @@ def _library_bin_fields(overrides: list[str], trajectory: Path) -> tuple[str | N
         cfg = _compose("bin_fields", ["fig1.t_end=0.1", "out_dir=/nonexistent-out"],
                        [f"trajectory={trajectory}", *overrides])
         conf = stage_wrapper.config_dict(cfg)   # resolved, as the stage wrapper hands it to stages/bin_fields.py
+        stage_wrapper.check_config(conf, "bin_fields")
         field_inputs.check_config(conf)
-        f = fields.from_h5md(conf["trajectory"], **conf["fields"], require_catalogued=True)
+        f = fields.from_h5md(conf["trajectory"], **conf["fields"], require_catalogued=True, scene=conf["scene"])
         field_inputs.check_window(conf["trajectory"], f.times, conf["fig1"]["t_start"], conf["fig1"]["t_end"])
     except Exception as exc:  # noqa: BLE001
         clean = isinstance(exc, ValueError) or type(exc).__module__.startswith(("kinwave.", "hydra"))
@@ -179,9 +247,11 @@ def _process(stage: str, args: list[str], cwd: Path) -> tuple[str | None, bool]:
     res = subprocess.run([sys.executable, str(ROOT / "stages" / f"{stage}.py"), *args], cwd=cwd, env=env(),
                          capture_output=True, text=True, timeout=600)
     text = res.stdout + res.stderr
-    if res.returncode == 0:
-        return None, False
-    said = [line for line in text.splitlines() if line.strip() and not line.endswith(": started")]
+    said = [line for line in text.splitlines() if line.strip() and not line.endswith((": started", " outputs"))
+            and "[HYDRA]" not in line]
+    if res.returncode == 0:   # a success counts only for what it warned about
+        warned = [line for line in said if ": warning: " in line]
+        return (" ".join(warned) or None), False
     return " ".join(said) or f"exit {res.returncode}", "Traceback" in text
 
 
@@ -190,6 +260,8 @@ def make_trajectory(path: Path, damage: str | None = None) -> Path:
     from kinwave import md
     from kinwave.io import catalog
     from kinwave.md import h5md
+
+    import h5py
 
     rng = np.random.default_rng(1)
     n = {"zero_frames": 0, "one_frame": 1}.get(damage or "", 40)
@@ -203,20 +275,39 @@ def make_trajectory(path: Path, damage: str | None = None) -> Path:
     if damage == "nan_position":
         pos[7, 2, 0] = np.nan
     path.parent.mkdir(parents=True, exist_ok=True)
-    w = h5md.Writer.create(path, n_particles=4, box=(1.0, 3.0), parameters={"dt": 5e-5})
+    params = {"dt": 5e-5, "W": 1.0, "L": 3.0, "rho0": 4 / 3.0, "n_particles": 4}
+    w = h5md.Writer.create(path, n_particles=4, box=(1.0, 3.0), parameters=params)
     for k in range(n):
         w.append(md.State(pos[k], vel[k], time=float(times[k]), step=100 * k))
     w.close(complete=damage != "incomplete")
+    stage = "md_run"
+    if damage == "fields_file":   # the fields of this trajectory, where the trajectory belongs
+        from kinwave.analysis import fields
+        from kinwave.io import provenance
+
+        binned = fields.from_h5md(path, n_regions=3, sample_interval=5e-3)
+        path.unlink()
+        fields.save(path, binned, provenance.record({}, 0, "bin_fields", path.parent))
+        stage = "bin_fields"
+    with h5py.File(path, "r+") as fh:   # damaged as written: registered as it is
+        if damage in ("no_velocity", "no_box_edges", "no_position_time"):
+            del fh[{"no_velocity": "particles/tube/velocity", "no_box_edges": "particles/tube/box/edges",
+                    "no_position_time": "particles/tube/position/time"}[damage]]
+        elif damage == "box_edges":
+            fh["particles/tube/box/edges"][1] = 5.0
+        elif damage == "frames_differ":
+            fh["particles/tube/velocity/value"].resize(n - 3, axis=0)
     if damage != "unregistered":
-        catalog.register(path, stage="md_run", config={}, seed=0, root=path.parent)
+        catalog.register(path, stage=stage, config={}, seed=0, root=path.parent)
+    if damage == "damaged_index":
+        index = path.parent / f"md_run{catalog.INDEX_SUFFIX}"
+        index.write_text(index.read_text()[:40])
     if damage == "truncated":
         data = path.read_bytes()
         path.write_bytes(data[: len(data) // 2])
     elif damage == "empty_file":
         path.write_bytes(b"")
     elif damage == "changed":
-        import h5py
-
         with h5py.File(path, "r+") as fh:
             fh["particles/tube/velocity/value"][3, 1, 1] = 123.0
     return path
@@ -239,16 +330,92 @@ def _bad_inputs(work: Path, mode: str) -> list[Outcome]:
         else:
             err, tb = _process("md_run", [*SMALL, f"out_dir={work / 'proc_out'}", *overrides], work)
         rows.append(_classify(case, expected, err, tb))
+    for overrides, expected in MD_BLOW_UP_CASES:
+        case = "md_run (blow-up) " + " ".join(overrides)
+        if mode == "library":
+            err, tb = _library_md_run(overrides, work, blow_up=True)
+        else:
+            err, tb = _process("md_run", [*SMALL, "duration=1.0", "checkpoint_interval=1.0",
+                                          f"out_dir={work / 'proc_out'}", *overrides], work)
+        rows.append(_classify(case, expected, err, tb))
+    # an empty sweep: the multirun itself (Hydra launches no job and would exit 0)
+    err, tb = _process("md_run", ["-m", "seed=range(0)"], work)
+    rows.append(_classify("md_run -m seed=range(0)", "launch no job", err, tb))
+    for overrides, expected in INTERFACES_CASES:
+        case = "interfaces " + " ".join(overrides)
+        if mode == "library":
+            err, tb = _library_interfaces(overrides)
+        else:
+            err, tb = _process("interfaces", [f"out_dir={work / 'if_out'}", *overrides], work)
+        rows.append(_classify(case, expected, err, tb))
     for k, (overrides, damage, expected) in enumerate(BIN_FIELDS_CASES):
         traj = make_trajectory(work / f"traj{k}" / "t.h5", damage)
         case = "bin_fields " + (" ".join(overrides) or f"trajectory: {damage}")
+        scene = [] if damage == "other_scene" else SCENE   # else the paper's scene, as conf/bin_fields.yaml
         if mode == "library":
-            err, tb = _library_bin_fields(overrides, traj)
+            err, tb = _library_bin_fields([*scene, *overrides], traj)
         else:
-            err, tb = _process("bin_fields", [f"trajectory={traj}", "fig1.t_end=0.1",
+            err, tb = _process("bin_fields", [f"trajectory={traj}", "fig1.t_end=0.1", *scene,
                                               f"out_dir={work / f'bf_out{k}'}", *overrides], work)
         rows.append(_classify(case, expected, err, tb))
+    for k, (given, expected) in enumerate(FLUX_DENSITY_CASES):
+        path = make_fields_file(work / f"fd{k}", given)
+        if mode == "library":
+            err, tb = _library_flux_density(path)
+        else:
+            err, tb = _process("flux_density", [f"fields_file={path}", f"out_dir={work / f'fd_out{k}'}"], work)
+        rows.append(_classify(f"flux_density fields_file: {given}", expected, err, tb))
+    rows.append(catalog_copies(work))
     return rows
+
+
+def make_fields_file(folder: Path, kind: str) -> Path:
+    """What flux_density is given as its fields file: the trajectory itself, a fields file lacking
+    its velocities or with fewer count frames than times, or nothing."""
+    import h5py
+
+    from kinwave.analysis import fields
+    from kinwave.io import provenance
+
+    traj = make_trajectory(folder / "t.h5")
+    if kind == "trajectory":
+        return traj
+    if kind == "missing":
+        return folder / "none.h5"
+    path = fields.save(folder / "fields.h5", fields.from_h5md(traj, n_regions=3, sample_interval=5e-3),
+                       provenance.record({}, 0, "bin_fields", folder))
+    with h5py.File(path, "r+") as fh:
+        if kind == "no_velocity":
+            del fh["velocity"]
+        else:
+            short = fh["count"][:-2]
+            del fh["count"]
+            fh["count"] = short
+    return path
+
+
+def catalog_copies(work: Path) -> Outcome:
+    """Two copies of one output share a catalogue id and one has lost its file: ``kinwave catalog
+    show ID`` must show each copy's status, not one copy's "ok"."""
+    from kinwave.io import catalog
+
+    root = work / "copies"
+    (root / "data" / "a").mkdir(parents=True, exist_ok=True)
+    (root / "dvc.yaml").write_text("stages: {}\n")
+    traj = make_trajectory(root / "data" / "a" / "t.h5", "unregistered")
+    entry = catalog.register(traj, stage="md_run", config={}, seed=0, root=root)
+    shutil.copytree(root / "data" / "a", root / "data" / "b")
+    (root / "data" / "b" / "t.h5").unlink()
+    res = subprocess.run([sys.executable, "-m", "kinwave.pipeline.cli", "catalog", "--root", str(root), "show",
+                          entry["id"]], capture_output=True, text=True, env=env(), timeout=300)
+    try:
+        shown = {c["path"]: c["status"] for c in json.loads(res.stdout).get("copies", [])}
+    except ValueError:
+        shown = {}
+    case, expected = "kinwave catalog show ID (two copies, one lost)", "each copy's status"
+    if shown == {"data/a/t.h5": "ok", "data/b/t.h5": "missing"}:
+        return Outcome(case, expected, "clear", f"copies: {shown}")
+    return Outcome(case, expected, "silent", " ".join((res.stdout + res.stderr).split())[:200])
 
 
 # --------------------------------------------------------------------------- faults
@@ -435,6 +602,61 @@ def disk_full(work: Path, ref: Path) -> Fault:
         subprocess.run(["umount", "-l", str(mnt)], check=False)
 
 
+def ctrl_c(work: Path, ref: Path, rng: np.random.Generator) -> Fault:
+    """SIGINT (Ctrl-C) after a random number (1-6) of checkpoints: one line, exit 130, naming the
+    command that resumes; that command, run, must end bit for bit where the reference ends."""
+    root = work / "ctrl_c"
+    out = root / "out"
+    wanted = int(rng.integers(1, 7))
+    root.mkdir(parents=True, exist_ok=True)
+    proc = subprocess.Popen([sys.executable, str(ROOT / "stages" / "md_run.py"), *SMALL, f"out_dir={out}"], cwd=root,
+                            env=env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    wait_for_checkpoints(proc, root, out, wanted)
+    proc.send_signal(signal.SIGINT)
+    err = proc.communicate(timeout=300)[1]
+    lines = [line for line in err.splitlines() if line.strip() and not line.endswith(": started")]
+    one = len(lines) == 1 and "interrupted (Ctrl-C)" in lines[0] and "is kept" in lines[0] and "Traceback" not in err
+    command = lines[0].split("to resume, rerun: ", 1)[-1] if one else ""
+    if proc.returncode != 130 or not one or not command.startswith("python "):
+        return Fault("Ctrl-C of md_run", f"after checkpoint {wanted}", False, f"exit {proc.returncode}: {err[-200:]}")
+    res = subprocess.run([sys.executable, *command.split()[1:]], cwd=root, env=env(), capture_output=True,
+                         text=True, timeout=900)
+    ok, how = _same(ref, out) if res.returncode == 0 else (False, res.stderr[-200:])
+    shutil.rmtree(root, ignore_errors=True)
+    return Fault("Ctrl-C of md_run, resumed by the command it names", f"after checkpoint {wanted}", ok,
+                 f"one line, exit 130; {how}")
+
+
+def disk_full_trajectory(work: Path, ref: Path) -> Fault:
+    """The disk of out_dir (a small tmpfs, as root) fills while the run goes, its checkpoints on
+    another disk: the run finishes, then cannot write its trajectory. One line, exit 2, no crash;
+    once there is room, the rerun writes it from the checkpoints, bit for bit."""
+    if os.geteuid() != 0:
+        return Fault("disk full writing the trajectory", "needs root to mount a tmpfs", False, "not run")
+    mnt = work / "small_out_disk"
+    mnt.mkdir(parents=True, exist_ok=True)
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=24m", "tmpfs", str(mnt)]).returncode != 0:
+        return Fault("disk full writing the trajectory", "cannot mount a tmpfs", False, "not run")
+    try:
+        root, out = work / "full_traj", mnt / "out"
+        root.mkdir(parents=True, exist_ok=True)
+        proc = _start_md(root, out)
+        wait_for_checkpoints(proc, root, out)
+        filler = fill_disk(mnt)
+        proc.wait(timeout=900)
+        res = _run_md(root, out)   # still full: the same clean refusal, its text captured
+        said = " ".join(res.stderr.split())
+        clean = proc.returncode == 2 and res.returncode == 2 and "No space left on device writing the trajectory" \
+            in said and "Traceback" not in said
+        filler.unlink()
+        again = _run_md(root, out)
+        ok, how = _same(ref, out) if again.returncode == 0 else (False, again.stderr[-200:])
+        return Fault("disk full writing the trajectory (24 MB tmpfs)", f"exit {proc.returncode}, then {res.returncode}",
+                     clean and ok, f"clean error: {clean}; rerun: {how}")
+    finally:
+        subprocess.run(["umount", "-l", str(mnt)], check=False)
+
+
 def faults(work: Path, n_kills: int, rng: np.random.Generator, *, bin_field_kills: int = 5,
            slow: bool = True) -> list[Fault]:
     ref = work / "reference" / "out"
@@ -445,9 +667,11 @@ def faults(work: Path, n_kills: int, rng: np.random.Generator, *, bin_field_kill
     found.append(concurrent(work, ref))
     found += mistyped_reruns(work, ref)
     found += kill_bin_fields(work, ref, rng, bin_field_kills)
+    found.append(ctrl_c(work, ref, rng))
     if slow:
         found.append(dvc_repro_kill(work, ref))
         found.append(disk_full(work, ref))
+        found.append(disk_full_trajectory(work, ref))
     return found
 
 
@@ -460,7 +684,7 @@ def _table(header: list[str], rows: list[list[str]]) -> str:
 
 def counts(inputs: list[Outcome], found: list[Fault]) -> dict[str, int]:
     return {"bad_inputs_tried": len(inputs),
-            "rejected_clearly": sum(o.verdict == "rejected clearly" for o in inputs),
+            "clear": sum(o.verdict == "clear" for o in inputs),
             "unclear": sum(o.verdict == "unclear" for o in inputs),
             "silent": sum(o.verdict == "silent" for o in inputs),
             "faults_injected": len(found), "faults_survived": sum(f.survived for f in found)}

@@ -19,8 +19,10 @@ import fault_fuzz  # noqa: E402
 
 def test_every_bad_input_is_rejected_clearly(tmp_path: Path) -> None:
     rows = fault_fuzz.bad_inputs(tmp_path, "library")
-    assert len(rows) == len(fault_fuzz.MD_RUN_CASES) + len(fault_fuzz.BIN_FIELDS_CASES)
-    failed = [(o.case, o.verdict, o.said) for o in rows if o.verdict != "rejected clearly"]
+    classes = (fault_fuzz.MD_RUN_CASES, fault_fuzz.MD_BLOW_UP_CASES, fault_fuzz.INTERFACES_CASES,
+               fault_fuzz.BIN_FIELDS_CASES, fault_fuzz.FLUX_DENSITY_CASES)
+    assert len(rows) == sum(map(len, classes)) + 2   # and the empty multirun, the catalogue's copies
+    failed = [(o.case, o.verdict, o.said) for o in rows if o.verdict != "clear"]
     assert not failed
 
 
