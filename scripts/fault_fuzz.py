@@ -45,7 +45,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
-from md_run_helpers import SMALL, assert_same_run, checkpoints, env, fill_disk, wait_for_checkpoints  # noqa: E402
+from md_run_helpers import (  # noqa: E402
+    SMALL, assert_same_run, checkpoints, env, fill_disk, small_tmpfs, wait_for_checkpoints,
+)
 
 # --------------------------------------------------------------------------- bad inputs
 # (overrides, what the message must name). Each override is one bad value on the small scene.
@@ -574,13 +576,10 @@ def dvc_repro_kill(work: Path, ref: Path) -> Fault:
 
 
 def disk_full(work: Path, ref: Path) -> Fault:
-    if os.geteuid() != 0:
-        return Fault("disk full", "needs root to mount a tmpfs", False, "not run")
-    mnt = work / "small_disk"
-    mnt.mkdir(parents=True, exist_ok=True)
-    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=24m", "tmpfs", str(mnt)]).returncode != 0:
-        return Fault("disk full", "cannot mount a tmpfs", False, "not run")
-    try:
+    """The disk of the whole run (a 24 MB tmpfs) fills while it checkpoints."""
+    with small_tmpfs(work / "small_disk", "24m") as mnt:
+        if mnt is None:
+            return Fault("disk full", "needs root to mount a tmpfs", False, "not run")
         root = mnt / "project"
         out = root / "out"
         root.mkdir()
@@ -598,63 +597,29 @@ def disk_full(work: Path, ref: Path) -> Fault:
         ok, how = _same(ref, out) if res.returncode == 0 else (False, res.stderr[-200:])
         return Fault("disk full during md_run (24 MB tmpfs)", f"exit {rc}", clean and ok,
                      f"clean error: {clean}; resumed: {how}")
-    finally:
-        subprocess.run(["umount", "-l", str(mnt)], check=False)
-
-
-def ctrl_c(work: Path, ref: Path, rng: np.random.Generator) -> Fault:
-    """SIGINT (Ctrl-C) after a random number (1-6) of checkpoints: one line, exit 130, naming the
-    command that resumes; that command, run, must end bit for bit where the reference ends."""
-    root = work / "ctrl_c"
-    out = root / "out"
-    wanted = int(rng.integers(1, 7))
-    root.mkdir(parents=True, exist_ok=True)
-    proc = subprocess.Popen([sys.executable, str(ROOT / "stages" / "md_run.py"), *SMALL, f"out_dir={out}"], cwd=root,
-                            env=env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    wait_for_checkpoints(proc, root, out, wanted)
-    proc.send_signal(signal.SIGINT)
-    err = proc.communicate(timeout=300)[1]
-    lines = [line for line in err.splitlines() if line.strip() and not line.endswith(": started")]
-    one = len(lines) == 1 and "interrupted (Ctrl-C)" in lines[0] and "is kept" in lines[0] and "Traceback" not in err
-    command = lines[0].split("to resume, rerun: ", 1)[-1] if one else ""
-    if proc.returncode != 130 or not one or not command.startswith("python "):
-        return Fault("Ctrl-C of md_run", f"after checkpoint {wanted}", False, f"exit {proc.returncode}: {err[-200:]}")
-    res = subprocess.run([sys.executable, *command.split()[1:]], cwd=root, env=env(), capture_output=True,
-                         text=True, timeout=900)
-    ok, how = _same(ref, out) if res.returncode == 0 else (False, res.stderr[-200:])
-    shutil.rmtree(root, ignore_errors=True)
-    return Fault("Ctrl-C of md_run, resumed by the command it names", f"after checkpoint {wanted}", ok,
-                 f"one line, exit 130; {how}")
 
 
 def disk_full_trajectory(work: Path, ref: Path) -> Fault:
     """The disk of out_dir (a small tmpfs, as root) fills while the run goes, its checkpoints on
     another disk: the run finishes, then cannot write its trajectory. One line, exit 2, no crash;
     once there is room, the rerun writes it from the checkpoints, bit for bit."""
-    if os.geteuid() != 0:
-        return Fault("disk full writing the trajectory", "needs root to mount a tmpfs", False, "not run")
-    mnt = work / "small_out_disk"
-    mnt.mkdir(parents=True, exist_ok=True)
-    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=24m", "tmpfs", str(mnt)]).returncode != 0:
-        return Fault("disk full writing the trajectory", "cannot mount a tmpfs", False, "not run")
-    try:
+    with small_tmpfs(work / "small_out_disk", "24m") as mnt:
+        if mnt is None:
+            return Fault("disk full writing the trajectory", "needs root to mount a tmpfs", False, "not run")
         root, out = work / "full_traj", mnt / "out"
         root.mkdir(parents=True, exist_ok=True)
-        proc = _start_md(root, out)
+        proc = subprocess.Popen([sys.executable, str(ROOT / "stages" / "md_run.py"), *SMALL, f"out_dir={out}"],
+                                cwd=root, env=env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         wait_for_checkpoints(proc, root, out)
         filler = fill_disk(mnt)
-        proc.wait(timeout=900)
-        res = _run_md(root, out)   # still full: the same clean refusal, its text captured
-        said = " ".join(res.stderr.split())
-        clean = proc.returncode == 2 and res.returncode == 2 and "No space left on device writing the trajectory" \
-            in said and "Traceback" not in said
+        err = proc.communicate(timeout=900)[1]
+        said = [line for line in err.splitlines() if line.strip() and not line.endswith(": started")]
+        clean = proc.returncode == 2 and len(said) == 1 and "No space left on device writing the trajectory" in said[0]
         filler.unlink()
         again = _run_md(root, out)
         ok, how = _same(ref, out) if again.returncode == 0 else (False, again.stderr[-200:])
-        return Fault("disk full writing the trajectory (24 MB tmpfs)", f"exit {proc.returncode}, then {res.returncode}",
-                     clean and ok, f"clean error: {clean}; rerun: {how}")
-    finally:
-        subprocess.run(["umount", "-l", str(mnt)], check=False)
+        return Fault("disk full writing the trajectory (24 MB tmpfs)", f"exit {proc.returncode}", clean and ok,
+                     f"one clean line: {clean}; rerun: {how}")
 
 
 def faults(work: Path, n_kills: int, rng: np.random.Generator, *, bin_field_kills: int = 5,

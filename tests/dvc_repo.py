@@ -114,6 +114,15 @@ stages:
 """
 
 
+def commit_new_repo(path: Path, env: dict[str, str]) -> Path:
+    """Make ``path`` a git + DVC repository holding everything in it, committed."""
+    sh(["git", "init", "-q"], path, env)
+    sh(["dvc", "init", "-q"], path, env)
+    sh(["git", "add", "-A"], path, env)
+    sh(["git", "commit", "-qm", "pipeline"], path, env)
+    return path
+
+
 def make_repo(path: Path, env: dict[str, str], *, rho0: float = 10.0, hold: float = 0.0,
               grid: list[float] | None = None) -> Path:
     """The field -> flux pipeline with parameters in params.yaml or, given ``grid``, the matrix
@@ -126,11 +135,7 @@ def make_repo(path: Path, env: dict[str, str], *, rho0: float = 10.0, hold: floa
         (path / "dvc.yaml").write_text(DVC_YAML)
     else:
         (path / "dvc.yaml").write_text(MATRIX_YAML.format(grid=grid, hold=hold))
-    sh(["git", "init", "-q"], path, env)
-    sh(["dvc", "init", "-q"], path, env)
-    sh(["git", "add", "-A"], path, env)
-    sh(["git", "commit", "-qm", "pipeline"], path, env)
-    return path
+    return commit_new_repo(path, env)
 
 
 # A Hydra stage as the project writes them: config from conf/, outputs to out_dir, a metrics file.
@@ -188,8 +193,4 @@ def make_hydra_repo(path: Path, env: dict[str, str]) -> Path:
     (path / "conf" / "toy.yaml").write_text(HYDRA_CONFIG)
     (path / "dvc.yaml").write_text(HYDRA_DVC_YAML)
     (path / ".gitignore").write_text(".hydra_runs/\n")
-    sh(["git", "init", "-q"], path, env)
-    sh(["dvc", "init", "-q"], path, env)
-    sh(["git", "add", "-A"], path, env)
-    sh(["git", "commit", "-qm", "pipeline"], path, env)
-    return path
+    return commit_new_repo(path, env)

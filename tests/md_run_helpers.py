@@ -8,10 +8,13 @@ under ``root/.kinwave``, never into the repository) and this repository's source
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -97,6 +100,23 @@ def assert_same_run(a: Path, b: Path) -> None:
     assert fa.keys() == fb.keys()
     for key in fa:
         np.testing.assert_array_equal(fa[key], fb[key], err_msg=key)
+
+
+@contextmanager
+def small_tmpfs(folder: Path, size: str) -> Iterator[Path | None]:
+    """A tmpfs of ``size`` (``"24m"``) mounted on ``folder`` (made if need be), unmounted
+    afterwards; None where none can be mounted (not root, no ``mount``, not allowed)."""
+    if os.geteuid() != 0 or shutil.which("mount") is None:
+        yield None
+        return
+    folder.mkdir(parents=True, exist_ok=True)
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(folder)]).returncode != 0:
+        yield None
+        return
+    try:
+        yield folder
+    finally:
+        subprocess.run(["umount", "-l", str(folder)], check=False)
 
 
 def fill_disk(folder: Path) -> Path:

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from dvc_repo import repo_env, sh
+from dvc_repo import commit_new_repo, repo_env, sh
 from omegaconf import OmegaConf
 
 from kinwave.pipeline import stage_wrapper
@@ -72,11 +72,7 @@ def _project_copy(dest: Path, env: dict[str, str]) -> Path:
     for name in ("conf", "stages", "src", "paper_figures"):
         shutil.copytree(ROOT / name, dest / name, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
     (dest / ".gitignore").write_text(".hydra_runs/\n.kinwave/\ndata/\n")
-    sh(["git", "init", "-q"], dest, env)
-    sh(["dvc", "init", "-q"], dest, env)
-    sh(["git", "add", "-A"], dest, env)
-    sh(["git", "commit", "-qm", "pipeline"], dest, env)
-    return dest
+    return commit_new_repo(dest, env)
 
 
 def _fails(args: list[str], cwd: Path, env: dict[str, str]) -> str:

@@ -4,7 +4,6 @@ traceback or a crash, and the rerun it names resumes."""
 
 from __future__ import annotations
 
-import os
 import signal
 import subprocess
 import sys
@@ -12,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from md_run_helpers import SMALL, checkpoints, env, fill_disk, wait_for_checkpoints
+from md_run_helpers import SMALL, checkpoints, env, fill_disk, small_tmpfs, wait_for_checkpoints
 
 from kinwave.md import h5md
 
@@ -22,16 +21,10 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.fixture
 def small_disk(tmp_path: Path):
     """A 4 MB tmpfs (root only), unmounted afterwards."""
-    if os.geteuid() != 0:
-        pytest.skip("mounting a small tmpfs needs root")
-    mnt = tmp_path / "disk"
-    mnt.mkdir()
-    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=4m", "tmpfs", str(mnt)]).returncode != 0:
-        pytest.skip("cannot mount a tmpfs here")
-    try:
+    with small_tmpfs(tmp_path / "disk", "4m") as mnt:
+        if mnt is None:
+            pytest.skip("mounting a small tmpfs needs root and the right to mount")
         yield mnt
-    finally:
-        subprocess.run(["umount", "-l", str(mnt)], check=False)
 
 
 # Writes frames into the small disk once it is full, as a child process: HDF5 used to report the full

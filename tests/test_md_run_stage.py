@@ -6,9 +6,7 @@ bit as the uninterrupted one."""
 from __future__ import annotations
 
 import os
-import shutil
 import signal
-import subprocess
 import time
 from pathlib import Path
 
@@ -17,6 +15,7 @@ from md_run_helpers import (
     assert_same_run,
     checkpoints,
     fill_disk,
+    small_tmpfs,
     kill_after_checkpoints,
     run,
     start,
@@ -89,16 +88,10 @@ def test_a_kill_that_damaged_a_file_resumes_from_the_last_good_checkpoint(tmp_pa
 @pytest.fixture
 def small_disk(tmp_path: Path):
     """A 24 MB tmpfs (root only; the run needs 12 MB), unmounted afterwards."""
-    if os.geteuid() != 0 or shutil.which("mount") is None:
-        pytest.skip("mounting a small tmpfs needs root")
-    mnt = tmp_path / "disk"
-    mnt.mkdir()
-    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=24m", "tmpfs", str(mnt)]).returncode != 0:
-        pytest.skip("cannot mount a tmpfs here")
-    try:
+    with small_tmpfs(tmp_path / "disk", "24m") as mnt:
+        if mnt is None:
+            pytest.skip("mounting a small tmpfs needs root and the right to mount")
         yield mnt
-    finally:
-        subprocess.run(["umount", "-l", str(mnt)], check=False)
 
 
 def test_a_full_disk_is_a_clean_error_and_loses_nothing(small_disk: Path, tmp_path: Path, reference: Path) -> None:
