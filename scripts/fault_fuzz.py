@@ -575,6 +575,31 @@ def dvc_repro_kill(work: Path, ref: Path) -> Fault:
                  f"resumed: {resumed}; {how}")
 
 
+def ctrl_c(work: Path, ref: Path, rng: np.random.Generator) -> Fault:
+    """SIGINT (Ctrl-C) after a random number (1-6) of checkpoints: one line, exit 130, naming the
+    command that resumes; that command, run, must end bit for bit where the reference ends."""
+    root = work / "ctrl_c"
+    out = root / "out"
+    wanted = int(rng.integers(1, 7))
+    root.mkdir(parents=True, exist_ok=True)
+    proc = subprocess.Popen([sys.executable, str(ROOT / "stages" / "md_run.py"), *SMALL, f"out_dir={out}"], cwd=root,
+                            env=env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    wait_for_checkpoints(proc, root, out, wanted)
+    proc.send_signal(signal.SIGINT)
+    err = proc.communicate(timeout=300)[1]
+    lines = [line for line in err.splitlines() if line.strip() and not line.endswith(": started")]
+    one = len(lines) == 1 and "interrupted (Ctrl-C)" in lines[0] and "is kept" in lines[0] and "Traceback" not in err
+    command = lines[0].split("to resume, rerun: ", 1)[-1] if one else ""
+    if proc.returncode != 130 or not one or not command.startswith("python "):
+        return Fault("Ctrl-C of md_run", f"after checkpoint {wanted}", False, f"exit {proc.returncode}: {err[-200:]}")
+    res = subprocess.run([sys.executable, *command.split()[1:]], cwd=root, env=env(), capture_output=True,
+                         text=True, timeout=900)
+    ok, how = _same(ref, out) if res.returncode == 0 else (False, res.stderr[-200:])
+    shutil.rmtree(root, ignore_errors=True)
+    return Fault("Ctrl-C of md_run, resumed by the command it names", f"after checkpoint {wanted}", ok,
+                 f"one line, exit 130; {how}")
+
+
 def disk_full(work: Path, ref: Path) -> Fault:
     """The disk of the whole run (a 24 MB tmpfs) fills while it checkpoints."""
     with small_tmpfs(work / "small_disk", "24m") as mnt:
