@@ -526,7 +526,7 @@ def kill_bin_fields(work: Path, ref: Path, rng: np.random.Generator, n: int) -> 
     root = work / "bf"
     root.mkdir(parents=True, exist_ok=True)
     cmd = [sys.executable, str(ROOT / "stages" / "bin_fields.py"), f"trajectory={ref / 'trajectory.h5'}",
-           "fields.n_regions=3", "fig1.t_end=1.0", f"out_dir={root / 'out'}"]
+           "fields.n_regions=3", "fig1.t_end=1.0", "scene.length=3.0", "scene.rho0=20", f"out_dir={root / 'out'}"]
     first = subprocess.run(cmd, cwd=root, env=env(), capture_output=True, text=True, timeout=600)
     if first.returncode != 0:
         return [Fault("SIGKILL of bin_fields", "first run", False, first.stderr.strip()[-200:])]
@@ -576,15 +576,18 @@ def dvc_repro_kill(work: Path, ref: Path) -> Fault:
 
 
 def ctrl_c(work: Path, ref: Path, rng: np.random.Generator) -> Fault:
-    """SIGINT (Ctrl-C) after a random number (1-6) of checkpoints: one line, exit 130, naming the
-    command that resumes; that command, run, must end bit for bit where the reference ends."""
+    """SIGINT (Ctrl-C) after a random number (1-3, of the run's 15) of checkpoints: one line, exit
+    130, naming the command that resumes; that command, run, must end bit for bit where the
+    reference ends."""
     root = work / "ctrl_c"
     out = root / "out"
-    wanted = int(rng.integers(1, 7))
+    wanted = int(rng.integers(1, 4))
     root.mkdir(parents=True, exist_ok=True)
     proc = subprocess.Popen([sys.executable, str(ROOT / "stages" / "md_run.py"), *SMALL, f"out_dir={out}"], cwd=root,
                             env=env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     wait_for_checkpoints(proc, root, out, wanted)
+    if proc.poll() is not None:
+        return Fault("Ctrl-C of md_run", f"after checkpoint {wanted}", False, "the run ended before the signal")
     proc.send_signal(signal.SIGINT)
     err = proc.communicate(timeout=300)[1]
     lines = [line for line in err.splitlines() if line.strip() and not line.endswith(": started")]

@@ -1,5 +1,5 @@
 """Schema of conf/bin_fields.yaml: trajectory -> fields in vertical regions and Fig. 1. Types only
-for what kinwave.analysis.field_inputs.check_config states the range of (seed, trajectory, fig1)."""
+for what kinwave.analysis.field_inputs.check_config states the range of (trajectory, fig1)."""
 
 from __future__ import annotations
 
