@@ -583,8 +583,10 @@ def ctrl_c(work: Path, ref: Path, rng: np.random.Generator) -> Fault:
     out = root / "out"
     wanted = int(rng.integers(1, 4))
     root.mkdir(parents=True, exist_ok=True)
+    # as at a terminal: a process started in the background (`&`) inherits SIGINT ignored
     proc = subprocess.Popen([sys.executable, str(ROOT / "stages" / "md_run.py"), *SMALL, f"out_dir={out}"], cwd=root,
-                            env=env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                            env=env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     wait_for_checkpoints(proc, root, out, wanted)
     if proc.poll() is not None:
         return Fault("Ctrl-C of md_run", f"after checkpoint {wanted}", False, "the run ended before the signal")

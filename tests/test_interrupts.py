@@ -82,7 +82,9 @@ def test_a_full_disk_while_md_run_writes_its_trajectory_is_one_line_and_resumes(
 def test_ctrl_c_is_one_line_naming_where_what_is_kept_and_the_command_that_resumes(tmp_path: Path) -> None:
     out = tmp_path / "out"
     cmd = [sys.executable, str(ROOT / "stages" / "md_run.py"), *SMALL, "duration=10.0", f"out_dir={out}"]
-    proc = subprocess.Popen(cmd, cwd=tmp_path, env=env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # as at a terminal: a test run started in the background (`&`) would pass SIGINT on ignored
+    proc = subprocess.Popen(cmd, cwd=tmp_path, env=env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     wait_for_checkpoints(proc, tmp_path, out)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=300)
