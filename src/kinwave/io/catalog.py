@@ -357,26 +357,34 @@ def list_entries(root: str | os.PathLike[str] | None = None, stage: str | None =
     return out
 
 
-def entry_for(path: str | os.PathLike[str], root: str | os.PathLike[str] | None = None) -> dict[str, Any] | None:
-    """The entry registered for the file at ``path`` (as it was registered), or None."""
+def entry_for(path: str | os.PathLike[str], root: str | os.PathLike[str] | None = None, *,
+              strict: bool = False) -> dict[str, Any] | None:
+    """The entry registered for the file at ``path`` (as it was registered), or None. A damaged
+    index of its folder is skipped with a warning, or, if ``strict`` and no intact one lists the
+    file, raises CatalogError naming it (the file may be listed in what cannot be read)."""
     root_p = _root(root)
     rel = _rel(Path(path) if Path(path).is_absolute() else root_p / path, root_p)
+    damaged = []
     for index in sorted(Path(root_p / rel).parent.glob("*" + INDEX_SUFFIX)):
         try:
             obj = _parse_index(index)
         except CatalogError as exc:
-            warnings.warn(f"skipped damaged catalogue file {index}: {exc}", CatalogWarning, stacklevel=2)
+            damaged.append((index, exc))
             continue
         for run in obj["runs"]:
             for out in run["outputs"]:
                 if out["file"] == Path(rel).name:
                     return _flat(root_p, index, obj["stage"], run, out)
+    if damaged and strict:
+        raise CatalogError("; ".join(f"catalogue index {index} is damaged ({exc})" for index, exc in damaged))
+    for index, exc in damaged:
+        warnings.warn(f"skipped damaged catalogue file {index}: {exc}", CatalogWarning, stacklevel=2)
     return None
 
 
-def find(entry_id: str, root: str | os.PathLike[str] | None = None) -> dict[str, Any]:
-    """The entry whose id starts with ``entry_id`` (a unique prefix is enough). Copies of one
-    output in several folders share an id: the first one whose file is intact is returned."""
+def copies(entry_id: str, root: str | os.PathLike[str] | None = None) -> list[dict[str, Any]]:
+    """Every registered copy of the entry whose id starts with ``entry_id`` (a unique prefix is
+    enough): copies of one output in several folders share an id, each with its own path."""
     root_p = _root(root)
     hits = [e for e in scan(root_p).entries if e["id"].startswith(entry_id)]
     if not hits:
@@ -384,6 +392,14 @@ def find(entry_id: str, root: str | os.PathLike[str] | None = None) -> dict[str,
     ids = sorted({e["id"] for e in hits})
     if len(ids) > 1:
         raise CatalogError(f"id prefix {entry_id!r} is ambiguous: {ids}")
+    return hits
+
+
+def find(entry_id: str, root: str | os.PathLike[str] | None = None) -> dict[str, Any]:
+    """The entry whose id starts with ``entry_id``: of its :func:`copies`, the first one whose
+    file is intact (else the first)."""
+    root_p = _root(root)
+    hits = copies(entry_id, root_p)
     return next((e for e in hits if status(e, root_p).state == "ok"), hits[0])
 
 
