@@ -209,9 +209,11 @@ stages:
       - paper_figures/flux_density.json
       - data/wave_velocity
       - conf/paper.yaml
+      - conf/verdict.yaml
     params:
       - conf/wave_velocity_table.yaml:
           - slope
+      - conf/verdict.yaml:
           - agreement_sigma
     outs:
       - paper_figures/wave_velocity.csv:

@@ -3,6 +3,7 @@
 defaults:
   - base/hydra
   - paper@paper                  # the paper's numbers (conf/paper.yaml)
+  - verdict@verdict              # the one verdict rule (conf/verdict.yaml)
   - _self_
 seed: 0                          # provenance only: no random draws
 # every wave.json matching runs_glob is used, grouped by its rho0 (the sweep's values and seeds are
@@ -13,7 +14,6 @@ paper_wave_velocity: ref:paper.waves.wave_velocity.value   # the paper's (rho0, 
 slope:
   half_width: 3.0                # cm^-2; dj/drho from a quadratic through the points within rho0 +- 3
   min_samples: 50                # points with fewer (region, time) samples are not used
-agreement_sigma: 2.0             # "agrees": |difference| <= 2 x combined standard error (~95 %)
 accuracy:
   note: >-
     The errors are statistical: U from the scatter of (seed, block) estimates; dj/drho from the

@@ -85,8 +85,8 @@ MUTATIONS = [
     M("paper-rho-range", "conf/paper.yaml", "    value: 0.8\n", "    value: 0.9\n",
       ("tests/test_paper_config.py",), "the interface densities' upper end retyped"),
     # --- the verdict ---
-    M("report-sigma-3", "conf/report.yaml", "agreement_sigma: 2.0", "agreement_sigma: 3.0",
-      ("tests/test_verdict_rule.py",), "the report's agreement threshold 3 sigma instead of 2"),
+    M("verdict-sigma-3", "conf/verdict.yaml", "agreement_sigma: 2.0", "agreement_sigma: 3.0",
+      ("tests/test_verdict_rule.py",), "the one agreement threshold 3 sigma instead of 2"),
     M("report-z-one-side", "src/kinwave/pipeline/report.py",
       "combined = math.hypot(error or 0.0, paper_error or 0.0)", "combined = math.hypot(error or 0.0, 0.0)",
       ("tests/test_verdict_rule.py",), "the report's z weighed by our error only"),

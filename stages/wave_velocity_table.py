@@ -15,11 +15,11 @@ def main(cfg: DictConfig, out: Outputs) -> None:
     from kinwave.render import md_figures, md_tables
 
     t = pooling.wave_table(pooling.load_runs(cfg.runs_glob), json.loads(Path(cfg.flux_density).read_text()),
-                           cfg.paper_wave_velocity, n_sigma=cfg.agreement_sigma, **cfg.slope)
+                           cfg.paper_wave_velocity, n_sigma=cfg.verdict.agreement_sigma, **cfg.slope)
     figs = Path(cfg.figures_dir)
     out.text(figs / "wave_velocity.csv", t.frame.to_csv(index=False))
     out.text(figs / "wave_velocity.md", md_tables.wave_velocity(t.frame, collapse=t.collapse, dispersion=t.dispersion,
-                                                                n_sigma=cfg.agreement_sigma))
+                                                                n_sigma=cfg.verdict.agreement_sigma))
     out.figure(figs / "wave_velocity.png", md_figures.wave_velocity(t.frame.to_dict("records"), t.slope_curve))
     out.json(figs / "flux_collapse.json", t.collapse)
     out.figure(figs / "flux_collapse.png", md_figures.flux_collapse(t.own_curves, min_samples=cfg.slope.min_samples))

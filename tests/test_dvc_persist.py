@@ -6,7 +6,7 @@ so dvc.yaml declares each of them ``persist: true`` and the stage wrapper replac
 rename after a success. Checked here three ways: on dvc.yaml as written, on a folder that DVC keeps
 in place (:meth:`Outputs.folder`), and with the real ``dvc`` on a scratch copy of the project
 running the real ``report`` stage (it reads only tracked files and takes about a second) with a
-failing ``agreement_sigma``, then a valid new one, then the committed one again.
+failing ``agreement_sigma`` (conf/verdict.yaml), then a valid new one, then the committed one again.
 """
 
 from __future__ import annotations
@@ -93,7 +93,7 @@ def test_failing_stage_under_dvc_repro_and_exp_run_keeps_every_committed_file(tm
     figures = repo / "paper_figures"
     committed, committed_lock = _digests(figures), _lock_outs(repo, "report")
     assert all(name in committed for name in REPORT_FILES)
-    conf = repo / "conf" / "report.yaml"
+    conf = repo / "conf" / "verdict.yaml"
     text = conf.read_text()
     assert "\nagreement_sigma: 2.0\n" in text
 
@@ -103,7 +103,7 @@ def test_failing_stage_under_dvc_repro_and_exp_run_keeps_every_committed_file(tm
     assert _digests(figures) == committed
 
     conf.write_text(text)
-    _fails(["dvc", "exp", "run", "-s", "report", "-S", "conf/report.yaml:agreement_sigma=-1.0"], repo, env)
+    _fails(["dvc", "exp", "run", "-s", "report", "-S", "conf/verdict.yaml:agreement_sigma=-1.0"], repo, env)
     assert _digests(figures) == committed
 
     # a valid change replaces the outputs, and the lock follows them

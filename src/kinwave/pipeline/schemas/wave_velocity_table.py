@@ -9,6 +9,7 @@ from typing import Any
 from kinwave.io.config_schema import at_least, non_empty, positive
 from kinwave.pipeline.schemas.base import Base
 from kinwave.pipeline.schemas.paper import Paper
+from kinwave.pipeline.schemas.verdict import Verdict
 
 
 @dataclass(frozen=True)
@@ -29,5 +30,5 @@ class Config(Base):
     flux_density: str = non_empty()   # the paper scene's j(rho) (stage flux_density)
     paper_wave_velocity: list[tuple[float, float, float]]   # the paper's (rho0, U, U_err), cm/s
     slope: LocalSlope
-    agreement_sigma: float = positive()   # "agrees": |difference| <= this x the combined error
+    verdict: Verdict                  # the one verdict rule (conf/verdict.yaml)
     accuracy: dict[str, Any]          # free-form notes
