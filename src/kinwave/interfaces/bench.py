@@ -5,7 +5,8 @@ call that loads the compiled kernel; each run is a full ``simulate`` call (initi
 tables, event loop) until fewer than three interfaces remain. Prints one JSON object a line: one
 per size, then a summary with the growth exponent of the median time against N0 and the time per
 N0 log N0 relative to the smallest size (O(N log N) means that ratio stays ~1; memory-bound cache
-misses make it creep up). Budgets: 1.5 s at N0 = 10^6, 20 s at 10^7.
+misses make it creep up). Budgets: 1.5 s at N0 = 10^6, 10 s at 10^7; each row gives
+budget / median (>= 1 within budget) and the peak resident memory per interface.
 
     kinwave bench interfaces [--sizes 1e4,1e5,1e6,1e7] [--repeats 3]
 """
@@ -22,7 +23,7 @@ import time
 
 import numpy as np
 
-BUDGET_SECONDS = {10**6: 1.5, 10**7: 20.0}
+BUDGET_SECONDS = {10**6: 1.5, 10**7: 10.0}
 T_END = 1e12  # in R L / J0: far beyond the last collision (~4e4 at N0 = 10^7)
 
 
@@ -43,11 +44,13 @@ def _one_size(n0: int, repeats: int) -> dict[str, object]:
         "bench": "interfaces", "n0": n0, "seconds": seconds, "median_s": median,
         "events": events, "final_count": final, "ran_to_end": final < 3,
         "ns_per_event": 1e9 * median / max(events, 1),
-        "peak_rss_mb": peak_kb / 1024, "rss_growth_bytes_per_interface": (peak_kb - rss_before) * 1024 / n0,
+        "peak_rss_mb": peak_kb / 1024, "peak_rss_bytes_per_interface": peak_kb * 1024 / n0,
+        "rss_growth_bytes_per_interface": (peak_kb - rss_before) * 1024 / n0,
         "loadavg_1min": os.getloadavg()[0],
     }
     if n0 in BUDGET_SECONDS:
         row["budget_s"] = BUDGET_SECONDS[n0]
+        row["budget_ratio"] = BUDGET_SECONDS[n0] / median
         row["within_budget"] = median < BUDGET_SECONDS[n0]
     return row
 

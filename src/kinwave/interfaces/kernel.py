@@ -3,21 +3,37 @@
 Plain arrays only; nothing here knows of files, configs or random numbers.
 
 State. Interface ``k`` is the left boundary of region ``k``; the ring of surviving interfaces is a
-doubly linked list (``NXT``/``PRV``) over the original indices. Interface ``k`` separates region
-``PRV[k]`` (left) from region ``k`` (right) and moves at the paper's interface velocity
-U(1,2) = (j(rho_1) - j(rho_2)) / (rho_1 - rho_2) (the unnumbered equation after Eq. (kvel2)),
-built from the flux values ``J`` at the initial densities; for densities closer than ``delta`` it
-uses the mean of the derivatives ``dv``, the limit U -> j'(rho) of a contact discontinuity (exact
-for the parabolic flux, whose U is linear in rho_1 + rho_2).
+doubly linked list (``NXT``/``PRV``) over the original indices, in ascending index order (a
+collision only unlinks). Interface ``k`` separates region ``PRV[k]`` (left) from region ``k``
+(right) and moves at the paper's interface velocity
+U(1,2) = (j(rho_1) - j(rho_2)) / (rho_1 - rho_2) (the unnumbered equation after Eq. (kvel2));
+for densities closer than ``delta`` it uses the mean of the derivatives, the limit U -> j'(rho)
+of a contact discontinuity (exact for the parabolic flux, whose U is linear in rho_1 + rho_2).
+The flux is the paper's parabola j = J0 (rho/R)(1 - rho/R), evaluated here, or a user flux given
+as tables ``jv``, ``dv`` of j and j' at the initial densities (the model never creates another
+density).
 
 Positions are stored unwrapped: interface ``k`` is at ``X[k] + U[k] (t - T[k])``; region ``k`` has
-length ``x(NXT[k]) - x(k) + length * WRAP[k]``; exactly one region has ``WRAP = 1``, the one that
-holds the periodic seam.
+length ``x(NXT[k]) - x(k)``, plus ``length`` for the one region that holds the periodic seam
+(``wrap``).
 
-Events. Region ``k`` shrinks when its left boundary is faster than its right one; its collapse time
-``TCOL[k]`` (inf if it does not shrink) is pushed on a min-heap together with the region's version
-``VER[k]``. Rescheduling or removing a region bumps its version, so stale heap entries are skipped
-when they surface (lazy invalidation), and the heap is compacted if it ever fills up.
+Derived, never stored. U[k] is a function of the two densities beside interface k. Region k's
+collapse time is one too: it was computed when the region was last scheduled, at the later of
+T[k], T[NXT[k]] (a collision sets T of the interface it leaves and reschedules the two regions
+beside it, and nothing else changes a region), so recomputing it from the record gives the same
+bits. A record is therefore only X, T, RHO (float64) and NXT, PRV (int32): 32 bytes, two to a
+cache line.
+
+Events. The collapse times of shrinking regions are kept in a 4-ary min-heap of (time, region)
+nodes, but only up to a horizon: every live region that collapses by the horizon is in the heap,
+later ones are not (a region rescheduled beyond the horizon costs nothing). When the heap runs
+dry the horizon moves on: one pass along the ring pushes the regions that collapse before the
+next horizon, chosen from a sample of the previous pass so that about ``1/TIER_FRACTION`` of the
+live regions come in. The heap stays small (it holds the near future) and few of its entries go
+stale. A heap entry is current iff its region is alive and its recomputed collapse time equals
+the entry's (stale ones are skipped when they surface; a duplicate of a current entry is
+harmless, the first one swallows the region). Events come out in time order, the order in which
+they happen.
 
 The contrast's numerator, sum |rho_k - rho_{k+1}|, is kept as a running sum updated at each
 collision and summed afresh each time N has halved, which bounds its round-off drift.
@@ -27,14 +43,9 @@ within ``16 eps t`` (round-off of the time computation) is swallowed at once, an
 bounding the run merge into one, as when three interfaces meet at a point. Collisions at the same
 time elsewhere on the ring are independent and are processed one after the other.
 
-Memory layout (this is where the run time goes: every event touches a few random interfaces and
-pops the heap, i.e. cache misses). The state of interface k is one 64-byte record, slots
-``8k .. 8k+7`` of a float64 array ``rf``, whose last two slots are four int32 (``ri``, a view):
-X, T, U, TCOL, RHO, J (float64) and NXT, PRV, VER, WRAP (int32). The heap is 4-ary (half the depth
-of a binary heap), each node a (time, key) pair side by side in ``hf``/``hi`` (a float64 array and
-its int64 view); a key packs region and version, (VER << 32) | k. Software prefetches (LLVM
-``llvm.prefetch``, a hint with no effect on results) start loading the heap's grandchildren during a
-sift-down and the records the next steps will read. Indices are int32: N0 < 2^31.
+Software prefetches (LLVM ``llvm.prefetch``, a hint with no effect on results) start loading the
+heap's grandchildren during a sift-down and the records the next event will read. Indices are
+int32: N0 < 2^31.
 """
 
 from __future__ import annotations
@@ -49,9 +60,23 @@ from kinwave import numba_cache  # noqa: F401  (sets NUMBA_CACHE_DIR before numb
 
 _EPS = np.finfo(np.float64).eps
 
-# float64 slots of an interface record, and int32 slots (indices into the int32 view)
-X, T, U, TCOL, RHO, J = 0, 1, 2, 3, 4, 5
-NXT, PRV, VER, WRAP = 12, 13, 14, 15
+# A record is REC float64 slots: X, T, RHO, and one slot holding two int32 (indices into the
+# int32 view of the record array: 2 REC k + NXT, 2 REC k + PRV)
+REC = 4
+X, T, RHO = 0, 1, 2
+NXT, PRV = 6, 7
+BYTES_PER_INTERFACE = 8 * REC
+# A pass along the ring brings about (live regions)/TIER_FRACTION of them into the heap
+TIER_FRACTION = 8
+# Collapse times sampled per pass to place the next horizon (spread along the ring)
+HORIZON_SAMPLES = 4096
+
+
+def new_state(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Records for ``n`` interfaces, and writable views of their positions and densities (the
+    caller fills both before :func:`run_events`)."""
+    records = np.empty(REC * n)
+    return records, records[X::REC], records[RHO::REC]
 
 
 @intrinsic
@@ -71,40 +96,87 @@ def _prefetch(typingctx, arr, idx):
     return types.void(arr, idx), codegen
 
 
+def flux_constants(jv: np.ndarray, dv: np.ndarray, j0: float, r: float, delta: float) -> tuple:
+    """What the loop needs of the flux: the tables ``jv``, ``dv`` (empty for the parabola with
+    J0 = j0, R = r), j0, r, J0/R, 1/R when R is a power of two (then multiplying by it is dividing
+    by R, to the bit; else 0) and ``delta``."""
+    scale = 1.0 / r if np.frexp(r)[0] == 0.5 else 0.0
+    return (jv, dv, float(j0), float(r), float(j0) / float(r), scale, float(delta))
+
+
 @numba.njit(cache=True, inline="always")
-def _interface_velocity(rf, ri, dv, k, delta):
-    """Velocity of interface k, U(a, b) = (j(a) - j(b)) / (a - b) for the densities a (left) and
-    b (right) on its sides; the mean of j'(a), j'(b) when |a - b| <= delta (``dv`` is read only
-    then: it lives outside the records)."""
-    p = ri[16 * k + PRV]
-    a = rf[8 * p + RHO]
-    b = rf[8 * k + RHO]
+def _over_r(fx, y):
+    """y / R, by a multiplication when R is a power of two (the same bits)."""
+    scale = fx[5]
+    if scale > 0.0:
+        return y * scale
+    return y / fx[3]
+
+
+@numba.njit(cache=True, inline="always")
+def _flux(rf, fx, k):
+    """j at region k's density: the table ``jv`` when given, else J0 (rho/R)(1 - rho/R)."""
+    jv = fx[0]
+    if jv.size:
+        return jv[k]
+    x = _over_r(fx, rf[REC * k + RHO])
+    return fx[2] * x * (1.0 - x)
+
+
+@numba.njit(cache=True, inline="always")
+def _flux_derivative(rf, fx, k):
+    """j' at region k's density: the table ``dv`` when given, else (J0/R)(1 - 2 rho/R)."""
+    dv = fx[1]
+    if dv.size:
+        return dv[k]
+    return fx[4] * (1.0 - _over_r(fx, 2.0 * rf[REC * k + RHO]))
+
+
+@numba.njit(cache=True, inline="always")
+def _velocity(rf, fx, p, k):
+    """Velocity of the interface between region p (left, density a) and region k (right, b):
+    U(a, b) = (j(a) - j(b)) / (a - b), the mean of j'(a), j'(b) when |a - b| <= delta."""
+    delta = fx[6]
+    a = rf[REC * p + RHO]
+    b = rf[REC * k + RHO]
     if abs(a - b) > delta:
-        return (rf[8 * p + J] - rf[8 * k + J]) / (a - b)
-    return 0.5 * (dv[p] + dv[k])
+        return (_flux(rf, fx, p) - _flux(rf, fx, k)) / (a - b)
+    return 0.5 * (_flux_derivative(rf, fx, p) + _flux_derivative(rf, fx, k))
 
 
 @numba.njit(cache=True, inline="always")
-def _position(rf, k, t):
-    return rf[8 * k + X] + rf[8 * k + U] * (t - rf[8 * k + T])
+def _position(rf, k, u, t):
+    """Where interface k (velocity u) is at time t."""
+    return rf[REC * k + X] + u * (t - rf[REC * k + T])
 
 
 @numba.njit(cache=True, inline="always")
-def _region_length(rf, ri, k, t, length):
-    return _position(rf, ri[16 * k + NXT], t) - _position(rf, k, t) + length * ri[16 * k + WRAP]
+def _region_length(rf, k, n, uk, un, t, seam, length):
+    """Length at time t of region k, between interfaces k and n = NXT[k] (velocities uk, un);
+    ``seam`` is 1 for the region across the periodic seam, else 0."""
+    return _position(rf, n, un, t) - _position(rf, k, uk, t) + length * seam
 
 
 @numba.njit(cache=True, inline="always")
-def _key(k, v):
-    return (np.int64(v) << 32) | np.int64(k)
+def _collapse_time(rf, k, n, uk, un, seam, length):
+    """When region k (between interfaces k and n = NXT[k], velocities uk, un) closes, from the
+    time it was last scheduled, the later of T[k] and T[n]; inf if it does not shrink."""
+    closing = uk - un
+    if closing > 0.0 and n != k:
+        t = max(rf[REC * k + T], rf[REC * n + T])
+        return t + max(_region_length(rf, k, n, uk, un, t, seam, length), 0.0) / closing
+    return np.inf
 
 
 @numba.njit(cache=True, inline="always")
-def _key_region(key):
-    return key & 0xFFFFFFFF
+def _region_collapse_time(rf, ri, fx, k, wrap, length):
+    """Collapse time of live region k, from its record and its neighbours'."""
+    n = ri[2 * REC * k + NXT]
+    return _collapse_time(rf, k, n, _velocity(rf, fx, ri[2 * REC * k + PRV], k), _velocity(rf, fx, k, n),
+                          1 if k == wrap else 0, length)
 
 
-# Heap node i lives in slots 2 (i + 3) (time, float64) and 2 (i + 3) + 1 (key, int64 view): with
+# Heap node i lives in slots 2 (i + 3) (time, float64) and 2 (i + 3) + 1 (region, int64 view): with
 # the three-node offset the four children 4i+1 .. 4i+4 of node i fill one 64-byte cache line.
 @numba.njit(cache=True, inline="always")
 def _ht(i):
@@ -122,15 +194,17 @@ def _heap_capacity(hf):
 
 
 @numba.njit(cache=True, inline="always")
-def _is_current(hi, i, ri):
-    key = hi[_hk(i)]
-    return (key >> 32) == ri[16 * _key_region(key) + VER]
-
-
-@numba.njit(cache=True, inline="always")
 def _heap_set(hf, hi, i, t, key):
     hf[_ht(i)] = t
     hi[_hk(i)] = key
+
+
+@numba.njit(cache=True)
+def _heap_grown(hf, size):
+    """A heap array with twice the room, holding the same ``size`` nodes."""
+    new = np.empty(2 * (2 * _heap_capacity(hf) + 3))
+    new[:_ht(size)] = hf[:_ht(size)]
+    return new
 
 
 @numba.njit(cache=True)
@@ -159,6 +233,7 @@ def _sift_down(hf, hi, size, i):
 
 @numba.njit(cache=True)
 def _heap_push(hf, hi, size, t, key):
+    """Push (t, key) on a heap with room for it; returns the new size."""
     i = size
     while i > 0:
         parent = (i - 1) >> 2
@@ -180,36 +255,43 @@ def _heap_pop(hf, hi, size):
 
 
 @numba.njit(cache=True)
-def _heap_compact(hf, hi, size, ri):
-    """Drop stale entries and re-heapify; returns the new size (at most the number of regions)."""
-    m = 0
-    for i in range(size):
-        if _is_current(hi, i, ri):
-            _heap_set(hf, hi, m, hf[_ht(i)], hi[_hk(i)])
-            m += 1
-    for i in range((m - 2) // 4, -1, -1):
-        _sift_down(hf, hi, m, i)
-    return m
+def _next_tier(rf, ri, fx, head, alive, wrap, length, lower, upper, t_end, hf, sample):
+    """One pass along the ring: push on the (empty) heap every live region that collapses in
+    (lower, upper], and place the horizon after ``upper`` so that the next pass brings in about
+    alive / TIER_FRACTION regions, from a sample of the collapse times in (upper, t_end].
 
-
-@numba.njit(cache=True)
-def _schedule(k, t, rf, ri, length, hf, hi, size, t_end):
-    """(Re)compute region k's collapse time at time t (new version); push it if the region shrinks
-    and collapses by ``t_end`` (later events are never popped)."""
-    ri[16 * k + VER] += 1
-    n = ri[16 * k + NXT]
-    closing = rf[8 * k + U] - rf[8 * n + U]
-    if closing > 0.0 and n != k:
-        te = t + max(_region_length(rf, ri, k, t, length), 0.0) / closing
-        rf[8 * k + TCOL] = te
-        if te > t_end:
-            return size
-        if size == _heap_capacity(hf):
-            size = _heap_compact(hf, hi, size, ri)
-        size = _heap_push(hf, hi, size, te, _key(k, ri[16 * k + VER]))
-    else:
-        rf[8 * k + TCOL] = np.inf
-    return size
+    Returns (heap array, size, next horizon, number of regions collapsing in (upper, t_end])."""
+    stride = max(1, alive // HORIZON_SAMPLES)
+    hi = hf.view(np.int64)
+    size = 0
+    later = 0
+    taken = 0
+    k = head
+    uk = _velocity(rf, fx, ri[2 * REC * k + PRV], k)
+    for i in range(alive):
+        n = ri[2 * REC * k + NXT]
+        un = _velocity(rf, fx, k, n)
+        te = _collapse_time(rf, k, n, uk, un, 1 if k == wrap else 0, length)
+        if lower < te <= upper:
+            if size == _heap_capacity(hf):
+                hf = _heap_grown(hf, size)
+                hi = hf.view(np.int64)
+            _heap_set(hf, hi, size, te, k)
+            size += 1
+        elif upper < te <= t_end:
+            later += 1
+            if i % stride == 0 and taken < sample.size:
+                sample[taken] = te
+                taken += 1
+        k = n
+        uk = un
+    for i in range((size - 2) // 4, -1, -1):
+        _sift_down(hf, hi, size, i)
+    wanted = alive // TIER_FRACTION
+    if later <= wanted or taken == 0:
+        return hf, size, t_end, later
+    chosen = np.sort(sample[:taken])
+    return hf, size, chosen[min(taken - 1, (wanted * taken) // later)], later
 
 
 @numba.njit(cache=True)
@@ -218,8 +300,8 @@ def _ring_jump_sum(head, rf, ri):
     total = 0.0
     k = head
     while True:
-        n = ri[16 * k + NXT]
-        total += abs(rf[8 * k + RHO] - rf[8 * n + RHO])
+        n = ri[2 * REC * k + NXT]
+        total += abs(rf[REC * k + RHO] - rf[REC * n + RHO])
         k = n
         if k == head:
             break
@@ -227,22 +309,26 @@ def _ring_jump_sum(head, rf, ri):
 
 
 @numba.njit(cache=True)
-def _ring_mass_and_min_length(head, t, rf, ri, length):
+def _ring_mass_and_min_length(head, t, rf, ri, fx, wrap, length):
     mass = 0.0
     shortest = np.inf
     k = head
+    uk = _velocity(rf, fx, ri[2 * REC * k + PRV], k)
     while True:
-        ell = _region_length(rf, ri, k, t, length)
-        mass += rf[8 * k + RHO] * ell
+        n = ri[2 * REC * k + NXT]
+        un = _velocity(rf, fx, k, n)
+        ell = _region_length(rf, k, n, uk, un, t, 1 if k == wrap else 0, length)
+        mass += rf[REC * k + RHO] * ell
         shortest = min(shortest, ell)
-        k = ri[16 * k + NXT]
+        k = n
+        uk = un
         if k == head:
             break
     return mass, shortest
 
 
 @numba.njit(cache=True)
-def _snapshot(head, alive, t, rf, ri, length, buf_x, buf_rho, used):
+def _snapshot(head, alive, t, rf, ri, fx, buf_x, buf_rho, used, length):
     """Append the interface positions (in [0, length), ascending) and the densities to their right."""
     if used + alive > buf_x.size:
         cap = max(2 * buf_x.size, used + alive)
@@ -257,15 +343,15 @@ def _snapshot(head, alive, t, rf, ri, length, buf_x, buf_rho, used):
     k = head
     lowest = 0
     for i in range(alive):
-        x = _position(rf, k, t)
+        x = _position(rf, k, _velocity(rf, fx, ri[2 * REC * k + PRV], k), t)
         x -= np.floor(x / length) * length
         if x >= length:  # round-off of the floor just below a multiple of length
             x = 0.0
         xs[i] = x
-        rs[i] = rf[8 * k + RHO]
+        rs[i] = rf[REC * k + RHO]
         if x < xs[lowest]:
             lowest = i
-        k = ri[16 * k + NXT]
+        k = ri[2 * REC * k + NXT]
     for i in range(alive):  # ring order, rotated to start at the leftmost interface
         j = (i + lowest) % alive
         buf_x[used + i] = xs[j]
@@ -274,46 +360,39 @@ def _snapshot(head, alive, t, rf, ri, length, buf_x, buf_rho, used):
 
 
 @numba.njit(cache=True)
-def run_events(x0, rho, jv, dv, length, delta, times, want_snapshots, diagnostics):
+def run_events(rf, fx, length, times, want_snapshots, diagnostics):
     """Evolve the interface ring exactly from t = 0 through the last of ``times`` (ascending).
 
-    ``x0``: initial interface positions, ascending in [0, length); ``rho``, ``jv``, ``dv``: density
-    of each region and j, j' there. The run stops after the last requested time, when no region
-    shrinks, or when fewer than three interfaces remain; the state then only translates, so later
-    requested times are still filled in (every requested time is finite, hence below the 'next
-    event' time inf).
+    ``rf``: the records of :func:`new_state`, with the initial interface positions (ascending in
+    [0, length)) and region densities filled in; the run overwrites them. ``fx``: the flux, from
+    :func:`flux_constants`. The run stops after the last requested time, when no
+    region shrinks, or when fewer than three interfaces remain; the state then only translates, so
+    later requested times are still filled in (every requested time is finite, hence below the
+    'next event' time inf).
 
     Returns (count, sum_abs_jumps, snap_offsets, snap_x, snap_rho, t_last_event, n_removed,
     ev_t, ev_k, ev_mass, ev_min_length); the ``ev_*`` event log (one row per swallowed region:
     time, region index, total mass and shortest region just after the collision) is filled only
     with ``diagnostics``.
     """
-    n = x0.size
-    ntimes = times.size
-    rf = np.empty(8 * n)
+    n = rf.size // REC
     ri = rf.view(np.int32)
+    ntimes = times.size
     total_jump = 0.0
     for k in range(n):
-        rf[8 * k + X] = x0[k]
-        rf[8 * k + T] = 0.0
-        ri[16 * k + VER] = 0
-        ri[16 * k + WRAP] = 0
-        rf[8 * k + RHO] = rho[k]
-        rf[8 * k + J] = jv[k]
-        rf[8 * k + TCOL] = np.inf
-        ri[16 * k + NXT] = k + 1 if k + 1 < n else 0
-        ri[16 * k + PRV] = k - 1 if k > 0 else n - 1
-        total_jump += abs(rho[k] - rho[(k + 1) % n])
-    ri[16 * (n - 1) + WRAP] = 1
-    for k in range(n):
-        rf[8 * k + U] = _interface_velocity(rf, ri, dv, k, delta)
+        rf[REC * k + T] = 0.0
+        ri[2 * REC * k + NXT] = k + 1 if k + 1 < n else 0
+        ri[2 * REC * k + PRV] = k - 1 if k > 0 else n - 1
+        total_jump += abs(rf[REC * k + RHO] - rf[REC * ((k + 1) % n) + RHO])
+    wrap = n - 1
 
-    hf = np.empty(2 * (2 * n + 8 + 3))  # room for 2 n + 8 nodes; compacted when full
+    hf = np.empty(2 * (max(n // TIER_FRACTION, 16) + 3))
     hi = hf.view(np.int64)
     size = 0
+    sample = np.empty(2 * HORIZON_SAMPLES)
     t_end = times[ntimes - 1]
-    for k in range(n):
-        size = _schedule(k, 0.0, rf, ri, length, hf, hi, size, t_end)
+    horizon = -np.inf  # every live region collapsing by the horizon is in the heap
+    upcoming = -np.inf  # the next horizon (the first pass only takes its sample)
 
     count = np.zeros(ntimes, np.int64)
     jumps = np.zeros(ntimes)
@@ -335,84 +414,118 @@ def run_events(x0, rho, jv, dv, length, delta, times, want_snapshots, diagnostic
     it = 0
     while True:
         t_next = np.inf
-        while size > 0:
-            if not _is_current(hi, 0, ri):
-                size = _heap_pop(hf, hi, size)
-                if size > 0:
-                    _prefetch(rf, 8 * _key_region(hi[_hk(0)]))
+        k = p = s = -1
+        uk = us = 0.0
+        while alive >= 3:
+            if size == 0:
+                if horizon >= t_end:
+                    break
+                hf, size, after, later = _next_tier(rf, ri, fx, head, alive, wrap, length, horizon, upcoming,
+                                                    t_end, hf, sample)
+                hi = hf.view(np.int64)
+                horizon = max(horizon, upcoming)
+                upcoming = after
+                if later == 0:
+                    horizon = t_end
                 continue
-            t_next = hf[_ht(0)]
-            break
-        if alive < 3:
-            t_next = np.inf
+            k = hi[_hk(0)]
+            s = ri[2 * REC * k + NXT]
+            if s >= 0:  # alive: is the entry its current collapse time?
+                p = ri[2 * REC * k + PRV]
+                uk = _velocity(rf, fx, p, k)
+                us = _velocity(rf, fx, k, s)
+                if _collapse_time(rf, k, s, uk, us, 1 if k == wrap else 0, length) == hf[_ht(0)]:
+                    t_next = hf[_ht(0)]
+                    break
+            size = _heap_pop(hf, hi, size)
+            if size > 0:
+                _prefetch(rf, REC * hi[_hk(0)])
         while it < ntimes and times[it] < t_next:
             count[it] = alive
             jumps[it] = total_jump
             if want_snapshots:
-                buf_x, buf_rho, used = _snapshot(head, alive, times[it], rf, ri, length, buf_x, buf_rho, used)
+                buf_x, buf_rho, used = _snapshot(head, alive, times[it], rf, ri, fx, buf_x, buf_rho, used, length)
             snap_off[it + 1] = used
             it += 1
         if it >= ntimes or t_next == np.inf:
             break
 
-        k = _key_region(hi[_hk(0)])
         size = _heap_pop(hf, hi, size)
         if size > 0:  # the next top's record is read first thing next round: start loading it
-            _prefetch(rf, 8 * _key_region(hi[_hk(0)]))
+            _prefetch(rf, REC * hi[_hk(0)])
         t = t_next
         tol = t + 16.0 * _EPS * abs(t)
+        nx = ri[2 * REC * s + NXT]
+        un = _velocity(rf, fx, s, nx)
+        up = _velocity(rf, fx, ri[2 * REC * p + PRV], p)
         first = k
         last = k
         m = 1
-        while m < alive - 1 and rf[8 * ri[16 * last + NXT] + TCOL] <= tol:
-            last = ri[16 * last + NXT]
-            m += 1
-        while m < alive - 1 and rf[8 * ri[16 * first + PRV] + TCOL] <= tol:
-            first = ri[16 * first + PRV]
-            m += 1
-        p = ri[16 * first + PRV]
-        s = ri[16 * last + NXT]
-        _prefetch(rf, 8 * ri[16 * s + NXT])  # read when s is rescheduled, after the relinking
-        xs = _position(rf, s, t)
-        total_jump -= abs(rf[8 * p + RHO] - rf[8 * first + RHO])
-        wsum = 0
-        r = first
+        if (_collapse_time(rf, s, nx, us, un, 1 if s == wrap else 0, length) <= tol
+                or _collapse_time(rf, p, k, up, uk, 1 if p == wrap else 0, length) <= tol):
+            # a neighbour closes at the same time: swallow the whole run of such regions
+            while m < alive - 1 and _region_collapse_time(rf, ri, fx, ri[2 * REC * last + NXT], wrap, length) <= tol:
+                last = ri[2 * REC * last + NXT]
+                m += 1
+            while m < alive - 1 and _region_collapse_time(rf, ri, fx, ri[2 * REC * first + PRV], wrap, length) <= tol:
+                first = ri[2 * REC * first + PRV]
+                m += 1
+            p = ri[2 * REC * first + PRV]
+            s = ri[2 * REC * last + NXT]
+            us = _velocity(rf, fx, last, s)
+            up = _velocity(rf, fx, ri[2 * REC * p + PRV], p)
+            nx = ri[2 * REC * s + NXT]
+            un = _velocity(rf, fx, s, nx)
+        xs = _position(rf, s, us, t)
+        total_jump -= abs(rf[REC * p + RHO] - rf[REC * first + RHO])
+        seam = False
+        r_ = first
         while True:
-            after = ri[16 * r + NXT]
-            total_jump -= abs(rf[8 * r + RHO] - rf[8 * after + RHO])
-            wsum += ri[16 * r + WRAP]
-            ri[16 * r + VER] += 1
-            rf[8 * r + TCOL] = np.inf
+            after = ri[2 * REC * r_ + NXT]
+            total_jump -= abs(rf[REC * r_ + RHO] - rf[REC * after + RHO])
+            seam = seam or r_ == wrap
+            ri[2 * REC * r_ + NXT] = -1
             if diagnostics:
                 ev_t[removed] = t
-                ev_k[removed] = r
+                ev_k[removed] = r_
             removed += 1
             alive -= 1
-            if r == head:
+            if r_ == head:
                 head = s
-            if r == last:
+            if r_ == last:
                 break
-            r = after
-        total_jump += abs(rf[8 * p + RHO] - rf[8 * s + RHO])
-        ri[16 * p + NXT] = s
-        ri[16 * s + PRV] = p
-        ri[16 * p + WRAP] += wsum
-        rf[8 * s + X] = xs
-        rf[8 * s + T] = t
-        rf[8 * s + U] = _interface_velocity(rf, ri, dv, s, delta)
-        size = _schedule(p, t, rf, ri, length, hf, hi, size, t_end)
+            r_ = after
+        total_jump += abs(rf[REC * p + RHO] - rf[REC * s + RHO])
+        ri[2 * REC * p + NXT] = s
+        ri[2 * REC * s + PRV] = p
+        if seam:
+            wrap = p
+        rf[REC * s + X] = xs
+        rf[REC * s + T] = t
+        us = _velocity(rf, fx, p, s)
+        te = _collapse_time(rf, p, s, up, us, 1 if p == wrap else 0, length)
+        if te <= horizon and te <= t_end:
+            if size == _heap_capacity(hf):
+                hf = _heap_grown(hf, size)
+                hi = hf.view(np.int64)
+            size = _heap_push(hf, hi, size, te, p)
         if s != p:
-            size = _schedule(s, t, rf, ri, length, hf, hi, size, t_end)
+            te = _collapse_time(rf, s, nx, us, un, 1 if s == wrap else 0, length)
+            if te <= horizon and te <= t_end:
+                if size == _heap_capacity(hf):
+                    hf = _heap_grown(hf, size)
+                    hi = hf.view(np.int64)
+                size = _heap_push(hf, hi, size, te, s)
         t_last = t
         if size > 0:  # by now the next top's record has arrived: start loading its neighbours
-            nk = _key_region(hi[_hk(0)])
-            _prefetch(rf, 8 * ri[16 * nk + NXT])
-            _prefetch(rf, 8 * ri[16 * nk + PRV])
+            nk = hi[_hk(0)]
+            _prefetch(rf, REC * ri[2 * REC * nk + NXT])
+            _prefetch(rf, REC * ri[2 * REC * nk + PRV])
         if alive <= resum_at:  # bound the drift of the running sum: O(N0) extra work in all
             total_jump = _ring_jump_sum(head, rf, ri)
             resum_at = alive // 2
         if diagnostics:
-            mass, shortest = _ring_mass_and_min_length(head, t, rf, ri, length)
+            mass, shortest = _ring_mass_and_min_length(head, t, rf, ri, fx, wrap, length)
             for i in range(removed - m, removed):
                 ev_mass[i] = mass
                 ev_min[i] = shortest

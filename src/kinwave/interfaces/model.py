@@ -22,7 +22,10 @@ needs, because the model never creates new densities: U for any pair that can ev
 secant of two precomputed values. j' (for equal or nearly equal densities) is taken from a
 ``derivative`` attribute of the callable when it has one, else by central differences.
 
-The event loop itself is ``kinwave.interfaces.kernel.run_events``.
+The event loop itself is ``kinwave.interfaces.kernel.run_events``; it works in place on the
+records of ``kinwave.interfaces.kernel.new_state``, into which the initial state is drawn directly
+(no second copy of N0 positions and densities), so a run holds about
+``kernel.BYTES_PER_INTERFACE`` bytes per initial interface (plus the j, j' tables of a user flux).
 """
 
 from __future__ import annotations
@@ -34,7 +37,7 @@ from typing import Any
 
 import numpy as np
 
-from kinwave.interfaces.kernel import run_events
+from kinwave.interfaces import kernel
 
 # Densities closer than this (in units of R) use U = (j'(a) + j'(b))/2 instead of the secant:
 # there the secant's cancellation error, ~ eps j / |a - b| ~ 1e-10 J0/R, exceeds the error of the
@@ -42,6 +45,9 @@ from kinwave.interfaces.kernel import run_events
 EQUAL_DENSITY_TOLERANCE = 1e-6
 # Step of the central difference for j' of a user flux, in units of R (error ~ h^2 j''' / 6).
 DERIVATIVE_STEP = 1e-6
+# Random numbers drawn per call while the initial state is written into the records (bounds the
+# temporaries; the draws are the same numbers as in one call)
+DRAW_CHUNK = 1 << 16
 
 
 @dataclass(frozen=True)
@@ -144,7 +150,7 @@ def evolve(
     j0 = _finite_positive("j0", j0)
     r = _finite_positive("r", r)
     t = _check_times(times)
-    x = np.asarray(positions, dtype=float)  # read only: the kernel copies them into its records
+    x = np.asarray(positions, dtype=float)  # read only: copied into the kernel's records
     rho = np.asarray(densities, dtype=float)
     if x.ndim != 1 or x.shape != rho.shape or not 1 <= x.size < 2**31:
         raise ValueError("positions and densities must be 1-D arrays of the same length in [1, 2**31 - 1]")
@@ -152,14 +158,32 @@ def evolve(
         raise ValueError(f"positions must be finite, ascending and in [0, length={length})")
     if not np.all(np.isfinite(rho)) or np.any(rho < 0) or np.any(rho > r):
         raise ValueError(f"densities must be finite and in [0, R={r}]")
+    flux = _checked_flux(flux, j0, r)
+    records, xs, ds = kernel.new_state(x.size)
+    xs[:] = x
+    ds[:] = rho
+    return _run(records, ds, t, length=length, r=r, flux=flux, snapshots=snapshots, diagnostics=diagnostics)
+
+
+def _checked_flux(flux: Callable[[Any], Any] | None, j0: float, r: float) -> Callable[[Any], Any]:
     if flux is None:
-        flux = ParabolicFlux(j0, r)
-    elif not callable(flux):
+        return ParabolicFlux(j0, r)
+    if not callable(flux):
         raise ValueError(f"flux must be None (the parabola) or a callable j(rho), got {flux!r}")
-    jv, dv = _flux_tables(flux, rho, r)
+    return flux
+
+
+def _run(records: np.ndarray, densities: np.ndarray, t: np.ndarray, *, length: float, r: float,
+         flux: Callable[[Any], Any], snapshots: bool, diagnostics: bool) -> InterfaceRun:
+    """The event loop on filled-in records (``densities``: their view of the region densities).
+    The paper's parabola is evaluated inside the loop; any other flux is tabulated first."""
+    delta = EQUAL_DENSITY_TOLERANCE * r
+    if type(flux) is ParabolicFlux:
+        fx = kernel.flux_constants(np.empty(0), np.empty(0), flux.j0, flux.r, delta)
+    else:
+        fx = kernel.flux_constants(*_flux_tables(flux, np.ascontiguousarray(densities), r), 1.0, 1.0, delta)
     (count, jumps, off, sx, srho, t_last, removed,
-     ev_t, ev_k, ev_mass, ev_min) = run_events(x, rho, jv, dv, length, EQUAL_DENSITY_TOLERANCE * r,
-                                               t, snapshots, diagnostics)
+     ev_t, ev_k, ev_mass, ev_min) = kernel.run_events(records, fx, length, t, snapshots, diagnostics)
     pos = [sx[off[i]:off[i + 1]] for i in range(t.size)] if snapshots else []
     den = [srho[off[i]:off[i + 1]] for i in range(t.size)] if snapshots else []
     events = {"time": ev_t, "region": ev_k, "mass": ev_mass, "min_length": ev_min} if diagnostics else {}
@@ -167,11 +191,7 @@ def evolve(
                         n_events=int(removed), t_last_event=float(t_last), events=events)
 
 
-def initial_state(
-    n0: int, rho_min: float, rho_max: float, *, length: float, r: float, rng: np.random.Generator
-) -> tuple[np.ndarray, np.ndarray]:
-    """The paper's random initial state: n0 uniform random positions on [0, L), in ascending order,
-    and n0 region densities uniform in [rho_min, rho_max] = [rho0 - W, rho0 + W]."""
+def _check_initial_state(n0: int, rho_min: float, rho_max: float, r: float) -> None:
     if not isinstance(n0, numbers.Integral) or isinstance(n0, bool) or not 1 <= n0 < 2**31:
         raise ValueError(f"n0 must be an integer in [1, 2**31 - 1], got {n0!r}")
     for name, v in (("rho_min", rho_min), ("rho_max", rho_max)):
@@ -180,11 +200,43 @@ def initial_state(
     if not rho_max > rho_min:
         raise ValueError(
             f"rho_max must exceed rho_min (W = (rho_max - rho_min)/2 > 0), got {rho_min!r}, {rho_max!r}")
-    # sorted uniform points without a sort, O(n0): with S_k the partial sums of n0 + 1 iid
-    # exponentials, (S_1, ..., S_n0)/S_{n0+1} has the law of the order statistics of n0 iid U(0, 1)
-    sums = np.cumsum(rng.standard_exponential(int(n0) + 1))
-    positions = np.minimum(sums[:-1] * (length / sums[-1]), np.nextafter(length, 0.0))  # round-off
-    densities = rng.uniform(rho_min, rho_max, int(n0))
+
+
+def _draw_initial_state(rho_min: float, rho_max: float, length: float, rng: np.random.Generator,
+                        positions: np.ndarray, densities: np.ndarray) -> None:
+    """Fill ``positions`` (n0 sorted uniform points on [0, L)) and ``densities`` (uniform in
+    [rho_min, rho_max]) in place, DRAW_CHUNK numbers at a time.
+
+    Sorted uniform points without a sort, O(n0): with S_k the partial sums of n0 + 1 iid
+    exponentials, (S_1, ..., S_n0)/S_{n0+1} has the law of the order statistics of n0 iid U(0, 1).
+    The partial sums are accumulated left to right across chunks, as one cumulative sum would."""
+    n0 = positions.size
+    buf = np.empty(DRAW_CHUNK + 1)
+    total = 0.0
+    for start in range(0, n0 + 1, DRAW_CHUNK):
+        m = min(DRAW_CHUNK, n0 + 1 - start)
+        buf[0] = total
+        rng.standard_exponential(out=buf[1:m + 1])
+        np.cumsum(buf[:m + 1], out=buf[:m + 1])
+        total = buf[m]
+        stop = min(start + m, n0)
+        positions[start:stop] = buf[1:stop - start + 1]
+    top = np.nextafter(length, 0.0)  # round-off: every point stays below L
+    for start in range(0, n0, DRAW_CHUNK):
+        chunk = positions[start:start + DRAW_CHUNK]
+        np.minimum(chunk * (length / total), top, out=chunk)
+    for start in range(0, n0, DRAW_CHUNK):
+        densities[start:start + DRAW_CHUNK] = rng.uniform(rho_min, rho_max, min(DRAW_CHUNK, n0 - start))
+
+
+def initial_state(
+    n0: int, rho_min: float, rho_max: float, *, length: float, r: float, rng: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray]:
+    """The paper's random initial state: n0 uniform random positions on [0, L), in ascending order,
+    and n0 region densities uniform in [rho_min, rho_max] = [rho0 - W, rho0 + W]."""
+    _check_initial_state(n0, rho_min, rho_max, r)
+    positions, densities = np.empty(int(n0)), np.empty(int(n0))
+    _draw_initial_state(rho_min, rho_max, length, rng, positions, densities)
     return positions, densities
 
 
@@ -209,9 +261,13 @@ def simulate(
     """
     length = _finite_positive("length", length)
     r = _finite_positive("r", r)
-    _check_times(times)
     if isinstance(seed, numbers.Integral) and (isinstance(seed, bool) or seed < 0):
         raise ValueError(f"seed must be an integer >= 0, a SeedSequence or a Generator, got {seed!r}")
+    j0 = _finite_positive("j0", j0)
+    t = _check_times(times)
+    _check_initial_state(n0, rho_min, rho_max, r)
+    flux = _checked_flux(flux, j0, r)
     rng = np.random.default_rng(seed)
-    x, rho = initial_state(n0, rho_min, rho_max, length=length, r=r, rng=rng)
-    return evolve(x, rho, times, length=length, j0=j0, r=r, flux=flux, snapshots=snapshots)
+    records, xs, ds = kernel.new_state(int(n0))
+    _draw_initial_state(rho_min, rho_max, length, rng, xs, ds)
+    return _run(records, ds, t, length=length, r=r, flux=flux, snapshots=snapshots, diagnostics=False)
