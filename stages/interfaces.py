@@ -10,6 +10,7 @@ the speed-against-error figure against them beside it; the tracked one is agains
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
@@ -19,10 +20,13 @@ from kinwave.pipeline.stage_wrapper import Outputs, provenance_record, stage
 
 @stage("interfaces")
 def main(cfg: DictConfig, out: Outputs) -> None:
-    from kinwave.interfaces import ensemble
+    from kinwave.interfaces import cost, ensemble
     from kinwave.render import interfaces_figures
 
     conf = OmegaConf.to_container(cfg, resolve=True)
+    line = cost.announce(*cost.study_cost(conf))  # refuses, before computing, what cannot fit
+    if line:
+        print(f"[kinwave] stage interfaces: {line}", file=sys.stderr, flush=True)
     res = ensemble.study(conf, conf["paper"]["interfaces"])
     figs = Path(cfg.figures_dir)
     out.figure(figs / "fig3_interfaces.png", interfaces_figures.density_strips(res.strips, length=cfg.length, r=cfg.r),
