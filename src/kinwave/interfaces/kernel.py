@@ -255,6 +255,17 @@ def _heap_pop(hf, hi, size):
 
 
 @numba.njit(cache=True)
+def _push_near(hf, size, te, k, until):
+    """Push region k's collapse time te if it falls by ``until`` (the horizon); grows the heap when
+    full. Returns (heap array, size)."""
+    if te <= until:
+        if size == _heap_capacity(hf):
+            hf = _heap_grown(hf, size)
+        size = _heap_push(hf, hf.view(np.int64), size, te, k)
+    return hf, size
+
+
+@numba.njit(cache=True)
 def _next_tier(rf, ri, fx, head, alive, wrap, length, lower, upper, t_end, hf, sample):
     """One pass along the ring: push on the (empty) heap every live region that collapses in
     (lower, upper], and place the horizon after ``upper`` so that the next pass brings in about
@@ -504,18 +515,11 @@ def run_events(rf, fx, length, times, want_snapshots, diagnostics):
         rf[REC * s + T] = t
         us = _velocity(rf, fx, p, s)
         te = _collapse_time(rf, p, s, up, us, 1 if p == wrap else 0, length)
-        if te <= horizon and te <= t_end:
-            if size == _heap_capacity(hf):
-                hf = _heap_grown(hf, size)
-                hi = hf.view(np.int64)
-            size = _heap_push(hf, hi, size, te, p)
+        hf, size = _push_near(hf, size, te, p, min(horizon, t_end))
         if s != p:
             te = _collapse_time(rf, s, nx, us, un, 1 if s == wrap else 0, length)
-            if te <= horizon and te <= t_end:
-                if size == _heap_capacity(hf):
-                    hf = _heap_grown(hf, size)
-                    hi = hf.view(np.int64)
-                size = _heap_push(hf, hi, size, te, s)
+            hf, size = _push_near(hf, size, te, s, min(horizon, t_end))
+        hi = hf.view(np.int64)
         t_last = t
         if size > 0:  # by now the next top's record has arrived: start loading its neighbours
             nk = hi[_hk(0)]
