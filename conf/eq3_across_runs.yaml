@@ -60,12 +60,11 @@ measure:
   series_interval: 0.5       # s: the run's mean velocity in windows of 0.5 s (branch switching)
 accuracy:
   note: >-
-    To be decided: does U(rho0) equal dJ/drho0 where J is smooth, at the few-cm/s level of the
+    The question: does U(rho0) equal dJ/drho0 where J is smooth, at the few-cm/s level of the
     U-dJ/drho0 differences near packing (10-35 %, kinetic_limit), and where does J jump?
     J = rho0 vbar with vbar from (seed, block) units of 2 x 30 s: +-0.2-0.5 cm/s, i.e. J to +-2-12; a
     centred difference over 1.25 cm^-2 then carries +-2-7 cm/s, one over 0.5 cm^-2 +-4-17 cm/s, so
     the fit per branch (kinwave.analysis.homogeneous_flux) is what resolves dJ/drho0 to a few cm/s.
     Cost: grid 2 x 30 s x 60 cm x (sum of rho0 = 351.5) = 2.5e10 particle-steps; transition and the
     paper's scene 1.0e10 (particle-steps are in the output), 3.5e10 in all: ~7 min of MD on two quiet
-    cores at 4e7 particle-steps/s each, over the 2.5e10 first estimated; the engine's speed on these
-    scenes was not measured on a quiet machine (the loaded one gave each worker 7-12 % of a core).
+    cores at 4e7 particle-steps/s each (the stage's progress lines and run record give the measured time).

@@ -49,7 +49,7 @@ collapse:                    # chi2/dof of one cubic j(rho) through every rho0's
   degree: 3
 shape:                       # section 1: our U(rho0) against the paper's (existing stage outputs)
   sweep_table: paper_figures/wave_velocity.csv       # Verlet, 4 seeds x 15 s (stage wave_velocity_table)
-  sensitivity: paper_figures/wave_sensitivity.json   # Gear-5 and Verlet at 10 and 22.5 (stage wave_sensitivity)
+  sensitivity: paper_figures/wave_sensitivity.json   # Gear-5 and Verlet at the paper's four densities (stage wave_sensitivity)
   paper_U: ref:md.paper.waves.wave_velocity.value   # (rho0, U, U_err) of the paper, cm/s (conf/paper.yaml)
 accuracy:
   note: >-

@@ -121,7 +121,7 @@ def test_lookup_selects_list_elements_by_key():
 
 def test_missing_changed_or_unmatched_sources_give_no_number(outputs):
     gone = report.build_row(spec(source="paper_figures/bagnold.json", value="x", paper_value=1.0), outputs, SIGMA)
-    assert gone.value is None and gone.verdict == "missing" and "not produced yet" in gone.note
+    assert gone.value is None and gone.verdict == "missing" and "not produced (run its stage)" in gone.note
     no_key = report.build_row(spec(source="paper_figures/interfaces.json", value="m_late", paper_value=1.0),
                               outputs, SIGMA)
     assert no_key.value is None and "m_late" in no_key.note
@@ -201,7 +201,7 @@ def test_summary_sentences_of_the_fine_grid_follow_its_output():
     assert "2 of 2 densities" in summary.eq3_runs([], src, SIGMA) and "agrees" in summary.eq3_runs([], src, SIGMA)
     assert "no density shows both branches" in summary.transition([], src, SIGMA)
     assert summary.sentences([], {}, SIGMA, {"eq3_across_runs": "eq3.json"})["new"][2] == \
-        "Eq. (3) across runs: eq3.json not produced yet."
+        "Eq. (3) across runs: eq3.json not produced (run its stage)."
     del src["eq3_across_runs"]["U_zero"]
     assert summary.sentences([], src, SIGMA)["new"][2] == "Eq. (3) across runs: the output lacks 'U_zero'."
 
@@ -374,4 +374,4 @@ def test_generated_section_is_included_with_its_headings_one_level_down(tmp_path
     assert text.splitlines()[0] == "## Verdict" and "### Detail" in text and "a # that" in text
     md = report.markdown("T", "intro", [], [], tmp_path, [text])
     assert md.index("## Verdict") < md.index("## Figures")
-    assert "Missing (absent.md not produced yet)" in report.section(tmp_path / "absent.md")
+    assert "Missing (absent.md not produced (run its stage))" in report.section(tmp_path / "absent.md")

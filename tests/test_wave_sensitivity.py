@@ -183,3 +183,14 @@ def test_fields_as_printed_double_the_band_speed_and_scale_only_what_the_hypothe
     assert np.all(printed.velocity == -30.0 * velocity_factor)
     curve = flux_as_printed({"rho": [10.0], "j": [-300.0], "j_err": [5.0], "n": [60]}, velocity_factor)
     assert curve == {"rho": [10.0], "j": [-300.0 * velocity_factor], "j_err": [5.0 * velocity_factor], "n": [60]}
+
+
+def test_a_flux_point_without_an_error_keeps_none_under_a_hypothesis():
+    """A j(rho) point with too few samples for an error (null in flux_density.json) is scaled in j
+    and keeps no error, instead of stopping the scale_hypotheses stage."""
+    from kinwave.studies.wave_sensitivity import flux_as_printed
+
+    curve = {"rho": [12.0, 14.0], "j": [-230.0, -300.0], "j_err": [None, 4.0], "n": [3, 900]}
+    printed = flux_as_printed(curve, 2.0)
+    assert printed["j"] == [-460.0, -600.0] and printed["j_err"] == [None, 8.0]
+    assert printed["rho"] == curve["rho"] and printed["n"] == curve["n"]

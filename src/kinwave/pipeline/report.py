@@ -207,7 +207,7 @@ def build_row(spec: dict[str, Any], root: Path, sigma: float) -> Row:
                source=spec["source"])
     source = root / spec["source"]
     if not source.is_file():
-        return replace(base, verdict="missing", note=f"{spec['source']} not produced yet")
+        return replace(base, verdict="missing", note=f"{spec['source']} not produced (run its stage)")
     cat_id, config, problem = _provenance(source, root, list(spec.get("config_keys", [])))
     if problem:
         return replace(base, verdict="not used", note=problem, catalog_id=cat_id)
@@ -284,7 +284,7 @@ def section(path: Path) -> str:
     """A generated section file (Markdown written by a stage) for inclusion in the report: its
     headings one level down, so that its title sits under the report's; a missing file says so."""
     if not path.is_file():
-        return f"## {path.name}\n\nMissing ({path.name} not produced yet).\n"
+        return f"## {path.name}\n\nMissing ({path.name} not produced (run its stage)).\n"
     return re.sub(r"^(#+) ", r"#\1 ", path.read_text(), flags=re.MULTILINE)
 
 
@@ -294,7 +294,7 @@ def _figure_md(f: Figure, out_dir: Path) -> list[str]:
         lines += [f"![{f.name}]({_relative(f.path, out_dir)})", "",
                   f"Ours: `{_relative(f.path, out_dir)}`, catalogue id {f.catalog_id or '(none)'}."]
     else:
-        lines.append(f"Ours: missing ({f.path.name} not produced yet).")
+        lines.append(f"Ours: missing ({f.path.name} not produced (run its stage)).")
     return lines + [""]
 
 
@@ -330,7 +330,7 @@ def _figure_html(f: Figure) -> list[str]:
         parts += [f"<img alt='{e(f.name)}' src='data:image/png;base64,{data}'>",
                   f"<p>Ours: {e(f.path.name)}, catalogue id {e(f.catalog_id or '(none)')}.</p>"]
     else:
-        parts.append(f"<p>Ours: missing ({e(f.path.name)} not produced yet).</p>")
+        parts.append(f"<p>Ours: missing ({e(f.path.name)} not produced (run its stage)).</p>")
     return parts
 
 

@@ -28,7 +28,7 @@ def tally(rows: list[Row]) -> str:
         counts[verdict_kind(r.verdict)] += 1
     words = {"agrees": "agree", "weak": "agree only weakly (the paper's error bar does not exclude 0)",
              "differs": "differ", "no error stated": "have no error stated on one side (both numbers shown)",
-             "extrapolated": "get no verdict (an extrapolation)", "missing": "have no number yet"}
+             "extrapolated": "get no verdict (an extrapolation)", "missing": "have no number"}
     parts = [f"{counts[k]} {words[k]}" for k in VERDICT_KINDS if counts[k]]
     return f"Of the {len(rows)} numbers of the paper compared below, " + ", ".join(parts) + "."
 
@@ -55,7 +55,7 @@ def interfaces(rows: list[Row], _src: dict[str, Any], sigma: float) -> str:
     """Reproduced: the interface model, from its two rows with a verdict (M(0), the count of Fig. 3b)."""
     m0, count = _row(rows, "Contrast at t = 0"), _row(rows, "Interfaces left")
     if m0 is None or count is None or m0.value is None or count.value is None:
-        return "The interface model (Figs. 3-4): its rows have no number yet."
+        return "The interface model (Figs. 3-4): its rows have no number."
     return (f"The interface model (Figs. 3-4): the contrast M(0)/W = {format_pm(m0.value, m0.error)} against the "
             f"exact {m0.paper_value:.4g} ({m0.verdict}); {format_pm(count.value, count.error)} interfaces left at "
             f"Fig. 3b's time where the paper's one run has {count.paper_value:g} ({count.verdict}).")
@@ -89,12 +89,6 @@ def flux_shape(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
     return (f"The flux-density relation (Fig. 2) is {shape}: |j| = {format_pm(first[1], first[2])} at rho = "
             f"{first[0]:g}, {format_pm(top[1], top[2])} at its largest (rho = {top[0]:g}) and "
             f"{format_pm(last[1], last[2])} at rho = {last[0]:g} (cm^-1 s^-1).")
-
-
-def lammps(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
-    """Reproduced: the MD against an independent engine; the pipeline has no output of it."""
-    return ("The MD against an independent engine (LAMMPS, same law): not a pipeline output "
-            "(scripts/compare_lammps.py; docs/lammps.md gives its numbers).")
 
 
 def scale(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
@@ -187,7 +181,7 @@ Sentence = Callable[[list[Row], dict[str, Any], float], str]
 # head -> (topic, sentence); the topic names a sentence whose output lacks a key
 SENTENCES: dict[str, list[tuple[str, Sentence]]] = {
     "reproduced": [("The interface model", interfaces), ("Density waves", waves),
-                   ("The flux-density relation", flux_shape), ("The MD against LAMMPS", lammps)],
+                   ("The flux-density relation", flux_shape)],
     "not reproduced": [("The size of U", scale), ("The zero of U", zero), ("The flux extremum", extremum),
                        ("Eq. (3) with the paper's estimator", eq3_paper)],
     "new": [("The finite-size effect", finite_size), ("The transition between flow branches", transition),
@@ -223,7 +217,7 @@ def sentences(rows: list[Row], src: dict[str, Any], sigma: float,
             try:
                 out[head].append(f(rows, src, sigma))
             except NotProduced as exc:
-                out[head].append(f"{topic}: {files.get(str(exc), str(exc))} not produced yet.")
+                out[head].append(f"{topic}: {files.get(str(exc), str(exc))} not produced (run its stage).")
             except (KeyError, TypeError, ValueError, IndexError) as exc:
                 out[head].append(f"{topic}: the output lacks {exc}.")
     return out

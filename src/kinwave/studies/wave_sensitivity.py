@@ -354,6 +354,7 @@ def as_printed(f: fields.Fields, *, stride: int, time_factor: float, velocity_fa
 
 def flux_as_printed(curve: dict[str, list[float]], velocity_factor: float) -> dict[str, list[float]]:
     """Fig. 2's j(rho) under a hypothesis that multiplies every velocity by ``velocity_factor``
-    (j = rho v: j and its error scale alike; rho and the sample counts do not)."""
+    (j = rho v: j and its error scale alike; rho and the sample counts do not; a point without an
+    error, too few samples for one, keeps none)."""
     return {**curve, "j": [j * velocity_factor for j in curve["j"]],
-            "j_err": [e * velocity_factor for e in curve["j_err"]]}
+            "j_err": [None if e is None else e * velocity_factor for e in curve["j_err"]]}
