@@ -27,8 +27,8 @@ def small_disk(tmp_path: Path):
         yield mnt
 
 
-# Writes frames into the small disk once it is full, as a child process: HDF5 used to report the full
-# disk as a RuntimeError, then crash the interpreter at exit (exit -11) cleaning up the file.
+# Writes frames into the small disk once it is full, as a child process: HDF5 alone reports a full
+# disk as a RuntimeError, then crashes the interpreter at exit (exit -11) cleaning up the file.
 _WRITER = """
 import sys, numpy as np
 from pathlib import Path
