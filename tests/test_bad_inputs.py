@@ -85,7 +85,8 @@ def test_a_coarse_dt_is_warned_about_and_the_paper_dt_is_not():
 
 
 # the closed forms against the undamped contact integrated by scipy (kinwave.md.collision, rtol 1e-12):
-# docs/md.md's undamped Hertz time of a disc-disc contact at 200 cm/s is 0.843 ms
+# docs/md.md's undamped Hertz time of a disc-disc contact at 200 cm/s is 0.843 ms. rel=1e-6: the
+# ODE's contact end is located by its event search to ~1e-9 s of 8e-4 s; rel=1e-3: the docs print 3 digits
 @pytest.mark.parametrize("wall", [False, True])
 def test_the_step_limits_closed_forms(wall):
     from kinwave.md import collision

@@ -91,6 +91,7 @@ def test_density_row_measures_J_from_vbar_and_U_systematic_from_the_track_length
     assert row["J"] == pytest.approx(row["rho"] * units_v.mean(), rel=1e-12)
     assert row["v_mean"] == pytest.approx(units_v.mean(), rel=1e-12)
     assert row["U_sys"] == pytest.approx(0.3, rel=1e-9)  # half the range of the track-length U
+    # the synthetic noise is Gaussian with the stated error: 5 sigma fails a true value ~1 time in 1.7e6
     assert row["J"] == pytest.approx(float(j_true(np.array([row["rho"]]))[0]), abs=5 * row["J_err"])
 
 
