@@ -41,7 +41,7 @@ def test_the_velocity_dependent_corrector_amplifies_an_undamped_oscillation():
 
 def test_a_tiny_step_has_no_growth_to_round_off():
     """Consistency: as w dt -> 0 the step matrix tends to the exact rotation (|lambda| -> 1); its
-    growth falls as (w dt)^7 (1.8e-7 at 0.2, 7e-10 at 0.1), below 1e-16 at w dt = 1e-3, so 1e-12
+    growth falls as (w dt)^8 (1.8e-7 at 0.2, 7e-10 at 0.1), below 1e-20 at w dt = 1e-3, so 1e-12
     leaves room for the eigenvalue solver's round-off only."""
     stab = _script("gear5_stability")
     assert abs(stab.principal_growth(1e-3, stab.CORRECTORS["3/20"])) < 1e-12
