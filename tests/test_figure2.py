@@ -1,5 +1,7 @@
-"""kinwave.analysis.figure2.measure on a short in-process run (rho0 = 15, N = 225, 1.6 s): the
-paper's averaging window is its 10^4 steps, and a window past the record is a clear error."""
+"""kinwave.analysis.figure2.measure on a short in-process run of the paper's Fig. 2 scene (rho0 = 25,
+N = 375, 1.6 s): the paper's averaging window is its 10^4 steps, and a window past the record is a
+clear error. At rho0 = 25 even 1.6 s samples densities on both sides of the flux extremum, which
+measure() locates; at rho0 = 15 a record this short may end below it (no convex local quadratic)."""
 
 from __future__ import annotations
 
@@ -18,8 +20,8 @@ FLUX = ["steady.min_remaining=0.8", "steady.probe=0.1", "steady.step=0.1", "flux
 
 @pytest.fixture(scope="module")
 def run():
-    wv = stage_config("wave_velocity", ["md.duration=1.6", "rho0=15.0", "seed=1"])
-    return wave_run.run_fields(None, Scene.from_config(wv.md), rho0=15.0, seed=1, integrator=wv.md.integrator,
+    wv = stage_config("wave_velocity", ["md.duration=1.6", "rho0=25.0", "seed=1"])
+    return wave_run.run_fields(None, Scene.from_config(wv.md), rho0=25.0, seed=1, integrator=wv.md.integrator,
                                **wv.fields)
 
 

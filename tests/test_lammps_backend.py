@@ -36,6 +36,8 @@ needs_mpi = pytest.mark.skipif(bool(MISSING), reason=f"{' and '.join(MISSING)} n
 # 0.2-0.3 s, as in the paper scene, conf/md_run.yaml): statistics from 0.5 s on.
 SCENE = ["rho0=15", "tube.length=7.5", "tube.width=1.2", "duration=1.5", "checkpoint_interval=0.75",
          "progress=false", "seed=2"]
+# bin_fields checks the trajectory against the scene it is told to bin (the paper's by default)
+BIN_SCENE = ["scene.rho0=15", "scene.length=7.5", "scene.width=1.2"]
 STEADY = 0.5
 N_DISCS = 135
 # Two ranks whatever the machine's cores (--oversubscribe), yielding the core while waiting for the
@@ -109,7 +111,7 @@ def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
         res = _stage(root, "md_run", *SCENE, *extra, f"out_dir={out}")
         assert res.returncode == 0, res.stderr
         res = _stage(root, "bin_fields", f"trajectory={out / 'trajectory.h5'}", "fields.n_regions=5",
-                     "fig1.t_end=1.0", f"out_dir={out / 'bf'}", f"figures_dir={out / 'bf'}")
+                     "fig1.t_end=1.0", *BIN_SCENE, f"out_dir={out / 'bf'}", f"figures_dir={out / 'bf'}")
         assert res.returncode == 0, res.stderr
         outs[name] = out
     outs["root"] = root

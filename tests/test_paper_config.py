@@ -19,6 +19,10 @@ PAPER = OmegaConf.to_container(OmegaConf.load(CONF / "paper.yaml"))
 # numbers only the paper would give: its U(rho0) values and errors, rho0 = 18.7 / 22.5, t = .486,
 # the 33 interfaces, k_n
 DISTINCTIVE = [-41.0, 113.0, 18.7, 22.5, 0.486, 33, 1.0e6, 11.0]
+# Regular grids of a stage's own design, left out of the scan: eq3_across_runs's rho0 grid runs from
+# 10 to 25 in steps of 1.25 (and 0.5 over the rise of J), so its 11th point is 22.5 by arithmetic,
+# not by reference to the paper's fourth density (its paper_scene run set reads those from paper.yaml)
+GRIDS = [("eq3_across_runs.yaml", ("run_sets", "grid", "rho0s"))]
 STAGE_CONFIGS = sorted(p for p in CONF.glob("*.yaml") if p.name not in ("paper.yaml", "sweep.yaml"))
 
 
@@ -132,6 +136,12 @@ def quoted_numbers(quote: str) -> set[float]:
 @pytest.mark.parametrize("path", STAGE_CONFIGS, ids=lambda p: p.name)
 def test_stage_configs_type_no_number_of_the_paper(path):
     raw = OmegaConf.to_container(OmegaConf.load(path))  # uninterpolated: what the file types
+    for file, keys in GRIDS:
+        if path.name == file:  # a regular grid whose points fall on a paper number by arithmetic
+            node = raw
+            for key in keys[:-1]:
+                node = node[key]
+            node.pop(keys[-1])
     typed = [x for x in numbers(raw) if any(math.isclose(x, d) for d in DISTINCTIVE)]
     assert not typed, f"{path.name} types {typed}: read them from conf/paper.yaml"
 
@@ -154,4 +164,4 @@ def test_stages_compose_the_papers_numbers():
     ifc = stage_config("interfaces")
     assert (ifc.n0, ifc.fig3.n0, ifc.fig3.t, ifc.count.t, ifc.rho_min, ifc.rho_max) == (10000, 400, 0.486, 0.486,
                                                                                          0.3, 0.8)
-    assert stage_config("wave_sensitivity").rho0s == [10.0, 22.5]
+    assert stage_config("wave_sensitivity").rho0s == [row[0] for row in PAPER["waves"]["wave_velocity"]["value"]]
