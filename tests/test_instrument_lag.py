@@ -52,6 +52,22 @@ def test_lagged_sums_are_the_direct_sums(lag: int) -> None:
     assert m["rho_rho_lag"] == pytest.approx(sum(float(rho[t] @ rho[t + lag]) for t in range(N_T - lag)), rel=1e-12)
 
 
+def test_the_lag_scan_sums_each_lag_directly() -> None:
+    """The lag scan (kl.lag_moments, the instrument at 1-32 frames) gives at each lag the direct sums
+    over t of j(t) . rho(t + lag) and rho(t) . rho(t + lag), as the moments' own lagged sums do."""
+    rng = np.random.default_rng(3)
+    counts = rng.integers(0, 4, (N_T, 2 * N_REG))
+    vel = np.where(counts > 0, rng.normal(-30.0, 10.0, counts.shape), np.nan)
+    f = _fields(counts, vel)
+    lags = [1, 2, 5, 9]
+    scan = kl.lag_moments(f, lags)
+    rho, j = f.density, f.flux
+    for row, lag in zip(scan, lags):
+        assert row[0] == (N_T - lag) * N_REG
+        assert row[1] == pytest.approx(sum(float(j[t] @ rho[t + lag]) for t in range(N_T - lag)), rel=1e-12)
+        assert row[2] == pytest.approx(sum(float(rho[t] @ rho[t + lag]) for t in range(N_T - lag)), rel=1e-12)
+
+
 @pytest.fixture(scope="module")
 def one_run():
     """One run of the kinetic-limit study's measurement (L = 15, rho0 = 10, 5 s), as the stage
