@@ -21,6 +21,15 @@ def test_run_bytes_is_the_record_size_plus_a_small_heap():
     assert kernel.BYTES_PER_INTERFACE <= per <= kernel.BYTES_PER_INTERFACE + 5  # heap: 16 B / TIER_FRACTION, doubled
 
 
+def test_the_estimate_counts_the_bytes_the_kernel_allocates():
+    """The per-interface size the estimate uses is the record array the kernel really allocates
+    (kernel.new_state), not a number of its own."""
+    n = 1000
+    records, _, _ = kernel.new_state(n)
+    assert records.nbytes == kernel.BYTES_PER_INTERFACE * n
+    assert cost.run_bytes(n, 3) >= records.nbytes
+
+
 @pytest.mark.parametrize(("override", "key"), [
     ("n0=2147483647", "config key 'n0' = 2147483647"),                          # too many interfaces a run
     ("contrast.n_log=1000000000", "config key 'contrast.n_log' = 1000000000"),  # too many sampled times
