@@ -113,7 +113,7 @@ MUTATIONS = [
     M("interface-slope-4n0+1", "src/kinwave/interfaces/theory.py", "(4.0 * n0 + 2.0) / 45.0",
       "(4.0 * n0 + 1.0) / 45.0", ("tests/test_interfaces_theory.py",), "the early slope's finite-N0 term"),
     # --- the pipeline's promises ---
-    M("wrapper-writes-final", "src/kinwave/pipeline/stage_wrapper.py",
+    M("wrapper-writes-final", "src/kinwave/pipeline/outputs.py",
       'tmp = final_p.with_name(f".{final_p.name}.tmp-{os.getpid()}{final_p.suffix}")', "tmp = final_p",
       ("tests/test_stage_wrapper_contract.py",), "a stage writing straight to its final path"),
     M("dvc-data-dep-lost", "dvc.yaml", "      - src/kinwave/pipeline\n      - data/bin_fields/fields.h5\n      - conf/paper.yaml\n",

@@ -1,7 +1,7 @@
 """The untracked run record of a whole Hydra multirun (a sweep's wall time), beside its jobs' own.
 
 Every job of a multirun runs under the stage wrapper and leaves its own record
-(:func:`kinwave.pipeline.stage_wrapper.write_run_record`); with a parallel launcher their times
+(:func:`kinwave.pipeline.run_record.write_run_record`); with a parallel launcher their times
 overlap, so none of them, nor their sum, is what the sweep took. This Hydra callback, configured
 for every stage in conf/base/hydra.yaml, writes ``.kinwave/runs/<job name>/multirun-<key>.json``
 when a multirun ends: when it started, its wall time and the command-line arguments, which ``scripts/stage_times.py`` matches to a DVC stage's command.
@@ -13,8 +13,6 @@ and exit 0, as if the sweep had been run.
 
 from __future__ import annotations
 
-import hashlib
-import json
 import sys
 import time
 from pathlib import Path
@@ -23,8 +21,8 @@ from typing import Any
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
 
-from kinwave.io import provenance, safe_write
-from kinwave.pipeline.stage_wrapper import project_root, run_record_path
+from kinwave.io import kinwave_dir, provenance
+from kinwave.pipeline.stage_config import project_root
 
 
 class MultirunRecord(Callback):
@@ -62,8 +60,6 @@ def empty_sweeps(config: DictConfig) -> list[str]:
 
 def write(stage: str, argv: list[str], *, started: str, wall_s: float, root: Path) -> Path:
     """Write the record of one multirun of ``stage`` made with ``argv``; returns its path."""
-    key = hashlib.sha256("\0".join(argv).encode()).hexdigest()[:16]
-    record = {"stage": stage, "multirun": True, "started": started, **provenance.run_facts(root),
-              "wall_s": round(wall_s, 3), "argv": argv}
-    return safe_write.write_text(run_record_path(stage, root).with_suffix("") / f"multirun-{key}.json",
-                                 json.dumps(record, indent=2) + "\n")
+    record = kinwave_dir.RunRecord(stage=stage, argv=argv, wall_s=wall_s, started=started,
+                                   facts=provenance.run_facts(root), multirun=True)
+    return kinwave_dir.write(record, root)
