@@ -29,9 +29,7 @@ from typing import Any
 
 import yaml
 
-RECORDS = Path(".kinwave") / "runs"
-OUT_JSON = Path(".kinwave") / "stage_times.json"
-OUT_MD = Path(".kinwave") / "stage_times.md"
+from kinwave.io import kinwave_dir
 
 
 def stage_commands(lock_text: str) -> dict[str, list[str]]:
@@ -48,19 +46,13 @@ def stage_commands(lock_text: str) -> dict[str, list[str]]:
 
 
 def load_records(folder: Path) -> list[dict[str, Any]]:
-    """Every run record under ``folder`` (one JSON object per file); an unreadable one is skipped
-    with a warning naming it."""
-    records = []
-    for path in sorted(folder.rglob("*.json")):
-        try:
-            record = json.loads(path.read_text())
-            if not isinstance(record, dict) or not isinstance(record.get("argv"), list) or "wall_s" not in record:
-                raise ValueError("not a run record (needs 'argv' and 'wall_s')")
-        except (OSError, ValueError) as exc:
-            print(f"stage_times: skipping {path}: {exc}", file=sys.stderr)
-            continue
-        records.append({**record, "record": str(path)})
-    return records
+    """Every run record under ``folder`` (kinwave.io.kinwave_dir.RunRecord, as JSON); an
+    unreadable one is skipped with a warning naming it."""
+
+    def skipped(path: Path, exc: kinwave_dir.RunRecordError) -> None:
+        print(f"stage_times: skipping {path}: {exc}", file=sys.stderr)
+
+    return [{**record.to_json(), "record": str(path)} for path, record in kinwave_dir.read_all(folder, skipped)]
 
 
 def match(commands: dict[str, list[str]], records: list[dict[str, Any]]) -> dict[str, dict[str, Any] | None]:
@@ -126,12 +118,12 @@ def main(argv: list[str]) -> int:
     if not lock.is_file():
         print(f"stage_times: no {lock}: run `dvc repro` first", file=sys.stderr)
         return 1
-    matched = match(stage_commands(lock.read_text()), load_records(root / RECORDS))
+    matched = match(stage_commands(lock.read_text()), load_records(root / kinwave_dir.RUNS))
     pipeline = list((yaml.safe_load((root / "dvc.yaml").read_text()) or {}).get("stages", {}))
     order = ordered(list(matched), pipeline)
-    _write(root / OUT_JSON, json.dumps(summary(matched), indent=2) + "\n")
-    _write(root / OUT_MD, markdown(matched, order))
-    print(f"stage_times: {root / OUT_MD}")
+    _write(root / kinwave_dir.STAGE_TIMES_JSON, json.dumps(summary(matched), indent=2) + "\n")
+    _write(root / kinwave_dir.STAGE_TIMES_MD, markdown(matched, order))
+    print(f"stage_times: {root / kinwave_dir.STAGE_TIMES_MD}")
     return 0
 
 

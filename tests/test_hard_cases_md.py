@@ -59,7 +59,8 @@ def test_dt_at_and_beyond_the_limit_is_a_clean_blow_up(flowing: State, integrato
 
 
 def test_stage_beyond_the_limit_keeps_finite_checkpoints_and_writes_nothing(tmp_path: Path) -> None:
-    from kinwave.md import checkpoint, resumable
+    from kinwave.io import kinwave_dir
+    from kinwave.md import checkpoint
 
     env = dict(os.environ)
     out = tmp_path / "out"
@@ -68,7 +69,7 @@ def test_stage_beyond_the_limit_keeps_finite_checkpoints_and_writes_nothing(tmp_
     res = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True)  # stops at step ~17
     assert res.returncode == 2 and "BlowUpError" in res.stderr and "Traceback" not in res.stderr
     assert not (out / "trajectory.h5").exists() and not (out / "final_state.npz").exists()
-    saved = sorted((tmp_path / resumable.CHECKPOINTS).rglob("segment-*.npz"))
+    saved = sorted((tmp_path / kinwave_dir.CHECKPOINTS).rglob("segment-*.npz"))
     assert saved  # the frames up to the last checkpoint before the blow-up are kept
     for seg in saved:
         frames = checkpoint.load_frames(seg)

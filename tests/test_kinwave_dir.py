@@ -78,7 +78,7 @@ def test_a_file_that_is_no_run_record_is_named_and_skipped(tmp_path):
     (runs / "old.json").write_text(json.dumps({"stage": "s", "argv": [], "wall_s": 1, "outputs": ["data/s/r.json"]}))
     (runs / "cut.json").write_text('{"stage": ')
     skipped: list[str] = []
-    found = kinwave_dir.read_all(tmp_path, lambda path, exc: skipped.append(f"{path.name}: {exc}"))
+    found = kinwave_dir.read_all(runs, lambda path, exc: skipped.append(f"{path.name}: {exc}"))
     assert [p.name for p, _ in found][-1] == "s.json" and len(found) == 2 and len(skipped) == 2   # as latest, as output set
     assert skipped[0].startswith("cut.json: JSONDecodeError") and skipped[1].startswith("old.json: 'outputs'")
-    assert kinwave_dir.read_all(tmp_path / "nowhere", skipped.append) == []
+    assert kinwave_dir.read_all(tmp_path / "nowhere", skipped.append) == []   # no records yet: none

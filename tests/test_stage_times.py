@@ -137,7 +137,7 @@ def test_a_multirun_stage_takes_the_time_of_the_whole_sweep(tmp_path):
     assert path.parent == tmp_path / ".kinwave" / "runs" / "md_run" and path.name.startswith("multirun-")
     # jobs of the sweep, started later: one with its own arguments, one (a joblib worker) with the parent's
     for name, argv in (("job1", ["rho0=10.0", "seed=0"]), ("job2", commands["md_sweep"])):
-        (path.parent / f"{name}.json").write_text(json.dumps({"argv": argv, "wall_s": 30.0,
+        (path.parent / f"{name}.json").write_text(json.dumps({"stage": "md_run", "argv": argv, "wall_s": 30.0,
                                                               "started": "2026-01-01T00:00:01"}))
     matched = stage_times.match(commands, stage_times.load_records(tmp_path / ".kinwave" / "runs"))
     assert matched["md_sweep"]["multirun"] is True and stage_times.summary(matched) == {"md_sweep": 41.0, "total_s": 41.0}

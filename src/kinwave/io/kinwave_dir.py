@@ -195,12 +195,11 @@ def read(path: Path) -> RunRecord:
     return RunRecord.from_json(obj)
 
 
-def read_all(root: Path, skipped: Callable[[Path, RunRecordError], None]) -> list[tuple[Path, RunRecord]]:
-    """Every run record under ``root``'s ``.kinwave/runs``, in path order, with its file; each
-    file that is not one is passed to ``skipped`` with why, and left out."""
+def read_all(folder: Path, skipped: Callable[[Path, RunRecordError], None]) -> list[tuple[Path, RunRecord]]:
+    """Every run record under ``folder`` (a project's ``root / RUNS``), in path order, with its
+    file; each file that is not one is passed to ``skipped`` with why, and left out."""
     found = []
-    base = root / RUNS
-    for path in sorted(base.rglob("*.json")) if base.is_dir() else []:
+    for path in sorted(folder.rglob("*.json")) if folder.is_dir() else []:
         try:
             found.append((path, read(path)))
         except RunRecordError as exc:

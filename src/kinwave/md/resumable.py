@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from kinwave.io import kinwave_dir
 from kinwave.md import checkpoint, h5md
 from kinwave.md.engine import run as run_engine
 from kinwave.md.engine import steps_for, steps_per
@@ -35,7 +36,6 @@ from kinwave.md.state import State
 
 log = logging.getLogger(__name__)
 
-CHECKPOINTS = Path(".kinwave") / "checkpoints"
 _SEGMENT = "segment-{:05d}.npz"
 # Config keys that do not change the numbers a run produces.
 NOT_PHYSICS = ("out_dir", "figures_dir", "timings_file", "progress", "checkpoint_interval", "accuracy", "paper", "author")
@@ -50,8 +50,7 @@ def fingerprint(conf: Mapping[str, Any]) -> str:
 def work_dir(root: str | os.PathLike[str], out_dir: str | os.PathLike[str], fp: str) -> Path:
     """The folder of the checkpoints of the run of config fingerprint ``fp`` into ``out_dir``:
     ``<root>/.kinwave/checkpoints/<hash of out_dir's absolute path>/<fp>``."""
-    key = hashlib.sha256(str(Path(out_dir).resolve()).encode()).hexdigest()[:16]
-    return Path(root) / CHECKPOINTS / key / fp
+    return kinwave_dir.checkpoints_dir(root, out_dir) / fp
 
 
 class DiskFullError(OSError):
