@@ -1,7 +1,6 @@
 """Stage wave_velocity_table: pool the (rho0, seed) wave runs -> wave_velocity.csv/.md/.png, and the
 beyond-the-paper checks flux_collapse.json/.png and dispersion.csv/.png (kinwave.analysis.pooling.wave_table)."""
 
-import json
 from pathlib import Path
 
 from omegaconf import DictConfig
@@ -12,9 +11,10 @@ from kinwave.pipeline.stage_wrapper import Outputs, stage
 @stage("wave_velocity_table")
 def main(cfg: DictConfig, out: Outputs) -> None:
     from kinwave.analysis import pooling
+    from kinwave.analysis.flux_result import FluxDensity
     from kinwave.render import md_figures, md_tables
 
-    t = pooling.wave_table(pooling.load_runs(cfg.runs_glob), json.loads(Path(cfg.flux_density).read_text()),
+    t = pooling.wave_table(pooling.load_runs(cfg.runs_glob), FluxDensity.read(cfg.flux_density),
                            cfg.paper_wave_velocity, n_sigma=cfg.verdict.agreement_sigma, **cfg.slope)
     figs = Path(cfg.figures_dir)
     out.text(figs / "wave_velocity.csv", t.frame.to_csv(index=False))

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from flux_result_doc import write as write_flux
 
 from kinwave.continuum.closure import bagnold_closure, uniform_flux
 from kinwave.io import catalog
@@ -27,10 +28,8 @@ def write_inputs(d: Path) -> tuple[Path, Path]:
     j = uniform_flux(rho / RHO_B, bagnold_closure(TRUE_A, TRUE_PMAX, 0.32), 981.0, 1.0, RHO_B)
     err = np.full(rho.size, 0.02 * np.abs(j).max())
     flux = d / "flux_density.json"
-    flux.write_text(json.dumps({
-        "long": {"rho": rho.tolist(), "j": (j + err * rng.standard_normal(rho.size)).tolist(), "j_err": err.tolist(),
-                 "n": [100] * rho.size},
-        "fit_long": {"J0": -1600.0, "J0_err": 10.0, "R": 33.0, "R_err": 1.0, "chi2_dof": 1.0}, "extremum_rho": 15.0}))
+    write_flux(flux, {"rho": rho.tolist(), "j": (j + err * rng.standard_normal(rho.size)).tolist(),
+                      "j_err": err.tolist(), "n": [100] * rho.size}, extremum_rho=15.0)
     wave = d / "wave_velocity.csv"
     cols = "rho0,U,U_err,djdrho_curve,djdrho_curve_err,djdrho_fit,djdrho_fit_err,U_paper,U_paper_err,agrees".split(",")
     with wave.open("w", newline="") as fh:

@@ -3,10 +3,9 @@ the stability of the calibrated and the MD-parabola closures."""
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 import pytest
+from flux_result_doc import FIT, write
 from stage_config import stage_config
 from test_bagnold_stage import TRUE_A, TRUE_PMAX, write_inputs
 
@@ -31,12 +30,10 @@ FORM = dict(tan_alpha=0.32, lambda_power=2.0, dim_exponent=0.5, rho_B=RHO_B, g=G
 
 
 def write_flux_json(path, **extra):
-    doc = {"long": {"rho": [0.5, 2.0, 5.0, 10.0, 20.0], "j": [-10.0, -200.0, -500.0, -800.0, -900.0],
-                    "j_err": [1.0, 2.0, 3.0, 4.0, 5.0], "n": [500, 500, 20, 500, 500]},
-           "fit_long": {"J0": -1600.0, "J0_err": 10.0, "R": 33.0}, "extremum_rho": 16.5, "extremum_rho_curve": 21.7,
-           **extra}
-    path.write_text(json.dumps(doc))
-    return path
+    return write(path, {"rho": [0.5, 2.0, 5.0, 10.0, 20.0], "j": [-10.0, -200.0, -500.0, -800.0, -900.0],
+                        "j_err": [1.0, 2.0, 3.0, 4.0, 5.0], "n": [500, 500, 20, 500, 500]},
+                 extremum_rho=16.5, extremum_rho_err=None, extremum_rho_curve=21.7, extremum_rho_curve_err=None,
+                 **extra)
 
 
 def test_load_flux_curve_keeps_well_sampled_points_above_rho_min(tmp_path):
@@ -50,12 +47,16 @@ def test_load_flux_curve_keeps_well_sampled_points_above_rho_min(tmp_path):
 
 def test_load_flux_curve_names_what_is_missing(tmp_path):
     path = write_flux_json(tmp_path / "f.json")
-    with pytest.raises(ValueError, match="no key 'short'"):
+    with pytest.raises(ValueError, match="bagnold: .*no key 'short'"):
         load_flux_curve(path, "short", "fit_long", 1.0, 50)
     with pytest.raises(ValueError, match="lacks the parabola fit 'fit_other' with J0 and R"):
         load_flux_curve(path, "long", "fit_other", 1.0, 50)
-    with pytest.raises(ValueError, match="lacks the parabola fit 'fit_long'"):
-        load_flux_curve(write_flux_json(tmp_path / "g.json", fit_long={"J0": -1.0}), "long", "fit_long", 1.0, 50)
+    with pytest.raises(ValueError, match="lacks the parabola fit 'fit_paper_window'"):  # null: too few points
+        load_flux_curve(path, "long", "fit_paper_window", 1.0, 50)
+    with pytest.raises(ValueError, match="g.json: fit_long lacks 'R', 'R_err'"):
+        load_flux_curve(write_flux_json(tmp_path / "g.json", fit_long={k: v for k, v in FIT.items()
+                                                                        if not k.startswith("R")}),
+                        "long", "fit_long", 1.0, 50)
 
 
 def test_load_wave_velocity_reads_columns_with_empty_cells_as_nan(tmp_path):

@@ -4,6 +4,7 @@ import json
 
 import numpy as np
 import pytest
+from flux_result_doc import result
 
 from kinwave.analysis import flux, pooling
 
@@ -26,7 +27,7 @@ def test_pool_curves_is_inverse_variance_mean():
 
 def test_comparison_row_uses_lab_frame_signs():
     rho = np.arange(2.0, 29.0)
-    scene = pooling.curve_from_dict(_curve(-4000.0, 30.0, rho, 5.0))
+    scene = flux.FluxCurve.from_dict(_curve(-4000.0, 30.0, rho, 5.0))
     fit = flux.fit_parabola(scene, min_samples=1)
     runs = [{"U_blocks": [-80.0 + d for d in (-1, 0, 1)], "U": -80.0, "steady_state_time": 1.0,
              "U_by_max_lag": {"0.1": -78.0, "0.4": -80.0},
@@ -43,11 +44,11 @@ def test_comparison_row_uses_lab_frame_signs():
 
 def test_collapse_detects_different_curves():
     rho = np.arange(5.0, 20.0)
-    same = {1.0: pooling.curve_from_dict(_curve(-4000, 30, rho, 5.0)),
-            2.0: pooling.curve_from_dict(_curve(-4000, 30, rho, 5.0))}
+    same = {1.0: flux.FluxCurve.from_dict(_curve(-4000, 30, rho, 5.0)),
+            2.0: flux.FluxCurve.from_dict(_curve(-4000, 30, rho, 5.0))}
     assert pooling.collapse(same, min_samples=1)["chi2"] == pytest.approx(0.0)
     other = dict(same)
-    other[2.0] = pooling.curve_from_dict(_curve(-3000, 30, rho, 5.0))
+    other[2.0] = flux.FluxCurve.from_dict(_curve(-3000, 30, rho, 5.0))
     res = pooling.collapse(other, min_samples=1)
     assert res["chi2_dof"] > 100
     # same shape, J0 differing by 1000 about a mean of 3500
@@ -69,7 +70,7 @@ def test_pooled_modes_constancy():
 
 def test_wave_table_puts_the_papers_values_beside_the_sweep(tmp_path):
     rho = np.arange(2.0, 29.0)
-    scene = {"long": _curve(-4000.0, 30.0, rho, 5.0), "min_samples": 1, "md_parameters": {"L": 15.0}}
+    scene = result(_curve(-4000.0, 30.0, rho, 5.0), min_samples=1, md_parameters={"L": 15.0})
 
     def run(rho0, seed):
         return {"rho0": rho0, "seed": seed, "U_blocks": [-80.0, -79.0], "U": -79.5, "steady_state_time": 1.0,

@@ -19,11 +19,14 @@ flow is downward, so j < 0 and J0 < 0: the extremum is a minimum.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from kinwave.analysis.fields import Fields
+if TYPE_CHECKING:
+    from kinwave.analysis.fields import Fields
 
 
 @dataclass(frozen=True)
@@ -39,8 +42,17 @@ class FluxCurve:
     n_blocks: int
 
     def as_dict(self) -> dict[str, list]:
+        """The curve as it is stored in JSON: ``rho``, ``j``, ``j_err``, ``n`` (v follows as j / rho)."""
         return {"rho": self.rho.tolist(), "j": self.j.tolist(), "j_err": self.j_err.tolist(),
                 "n": self.n.tolist()}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> FluxCurve:
+        """The curve of :meth:`as_dict` (an error stored as null is NaN; v = j / rho; ``n_blocks``
+        is not stored: 0)."""
+        rho, j = np.asarray(d["rho"], float), np.asarray(d["j"], float)
+        err = np.array([np.nan if e is None else e for e in d["j_err"]], float)
+        return cls(rho, j, err, np.asarray(d["n"], int), j / rho, err / rho, 0)
 
 
 def block_edges(n_samples: int, n_blocks: int) -> np.ndarray:

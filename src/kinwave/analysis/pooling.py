@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from kinwave.analysis import flux, waves
+from kinwave.analysis.flux_result import FluxDensity
 
 
 def pool_curves(curves: list[dict[str, list]]) -> flux.FluxCurve:
@@ -40,12 +41,6 @@ def pool_curves(curves: list[dict[str, list]]) -> flux.FluxCurve:
         n.append(int(sum(v[2] for v in vals)))
     j_arr, e_arr = np.array(j), np.array(err)
     return flux.FluxCurve(rhos, j_arr, e_arr, np.array(n), j_arr / rhos, e_arr / rhos, 0)
-
-
-def curve_from_dict(d: dict[str, list]) -> flux.FluxCurve:
-    rho, j = np.asarray(d["rho"], float), np.asarray(d["j"], float)
-    err = np.array([np.nan if e is None else e for e in d["j_err"]], float)
-    return flux.FluxCurve(rho, j, err, np.asarray(d["n"], int), j / rho, err / rho, 0)
 
 
 def pooled_speed(runs: list[dict[str, Any]]) -> dict[str, float]:
@@ -171,16 +166,16 @@ class WaveTable:
     length: float
 
 
-def wave_table(runs: dict[float, list[dict[str, Any]]], scene: dict[str, Any],
+def wave_table(runs: dict[float, list[dict[str, Any]]], scene: FluxDensity,
                paper: list[list[float]] | list[tuple[float, float, float]], *, half_width: float,
                min_samples: int, n_sigma: float) -> WaveTable:
     """U(rho0) of the sweep (``runs``: wave.json records by rho0, :func:`load_runs`) against the slope
     dj/drho of Eq. (3), of each rho0's own pooled j(rho) and of the paper scene's curve and its Eq. (7)
-    fit (``scene``: flux_density.json), and against the paper's (rho0, U, U_err) rows ``paper``
+    fit (``scene``: the paper scene's Fig. 2, flux_density.json), and against the paper's (rho0, U, U_err) rows ``paper``
     (rho0 without a paper value get NaN); plus one j(rho)? (:func:`collapse`) and the dispersion of
     the Fourier modes (:func:`pooled_modes`)."""
-    scene_curve = curve_from_dict(scene["long"])
-    scene_fit = flux.fit_parabola(scene_curve, min_samples=scene["min_samples"])
+    scene_curve = scene.long
+    scene_fit = flux.fit_parabola(scene_curve, min_samples=scene.min_samples)
     paper_u = {f"{float(r):.1f}": (float(u), float(e)) for r, u, e in paper}
     rho0s = sorted(runs)
     rows = [comparison_row(r, runs[r], scene_curve, scene_fit, paper_u.get(f"{r:.1f}", (float("nan"),) * 2),
@@ -193,7 +188,7 @@ def wave_table(runs: dict[float, list[dict[str, Any]]], scene: dict[str, Any],
     coll = collapse(own, min_samples=min_samples)
     coll["curves"] = {str(r): c.as_dict() for r, c in own.items()}
     disp = [{"rho0": r, **pooled_modes(runs[r])} for r in rho0s]
-    length = float(scene["md_parameters"]["L"])
+    length = float(scene.md_parameters["L"])
     disp_frame = pd.DataFrame([{"rho0": d["rho0"], "mode": m, "wavelength": length / m, "U_m": u, "U_m_err": e,
                                 "chi2_dof_const": d["chi2_dof_const"]}
                                for d in disp for m, u, e in zip(d["modes"], d["mode_U"], d["mode_U_err"])])

@@ -5,13 +5,13 @@ convergence; :func:`run` does all of it for one config (conf/bagnold.yaml)."""
 from __future__ import annotations
 
 import csv
-import json
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from kinwave.analysis.flux_result import FluxDensity
 from kinwave.continuum.calibration import FluxFit, bagnold_shape, calibrate, fit_prefactor, model_flux
 from kinwave.continuum.closure import (
     Closure,
@@ -45,7 +45,7 @@ class MDFluxCurve:
 
     ``rho``, ``j``, ``j_err``, ``n``: the points kept (particles/cm^2, particles/(cm s), samples behind each);
     ``parabola_J0``, ``parabola_R``: the stage's parabola fit j = J0 (rho/R)(1 - rho/R) stored under
-    ``parabola_key``; the ``extremum_*`` values (parabola fit and curve itself) as stored, None if absent.
+    ``parabola_key``; the ``extremum_*`` values (parabola fit and curve itself) as stored, None where stored as null.
     """
 
     rho: FloatArray
@@ -62,21 +62,20 @@ class MDFluxCurve:
 
 
 def load_flux_curve(path: Path, key: str, parabola_key: str, rho_min: float, n_min: int) -> MDFluxCurve:
-    """The MD flux-density curve of flux_density.json[key] (points with rho >= rho_min and n >= n_min) and the
-    parabola fit {J0, R} stored under parabola_key."""
-    doc = json.loads(Path(path).read_text())
-    if key not in doc:
-        raise ValueError(f"bagnold: {path} has no key '{key}' (keys: {sorted(doc)})")
-    par = doc.get(parabola_key) or {}
-    if not {"J0", "R"} <= set(par):
-        raise ValueError(f"bagnold: {path} lacks the parabola fit '{parabola_key}' with J0 and R")
-    cur = {c: np.asarray(doc[key][c], dtype=float) for c in ("rho", "j", "j_err", "n")}
-    ok = (cur["rho"] >= rho_min) & (cur["n"] >= n_min)
+    """The MD flux-density curve of the averaging window ``key`` of flux_density.json (points with rho >= rho_min
+    and n >= n_min) and the parabola fit {J0, R} stored under parabola_key."""
+    try:
+        res = FluxDensity.read(path)
+        cur, par = res.curve(key), res.fit(parabola_key)
+    except ValueError as exc:
+        raise ValueError(f"bagnold: {exc}") from None
+    n = cur.n.astype(float)
+    ok = (cur.rho >= rho_min) & (n >= n_min)
     return MDFluxCurve(
-        rho=cur["rho"][ok], j=cur["j"][ok], j_err=cur["j_err"][ok], n=cur["n"][ok], parabola_J0=float(par["J0"]),
-        parabola_R=float(par["R"]), parabola_key=parabola_key, extremum_rho=doc.get("extremum_rho"),
-        extremum_rho_err=doc.get("extremum_rho_err"), extremum_rho_curve=doc.get("extremum_rho_curve"),
-        extremum_rho_curve_err=doc.get("extremum_rho_curve_err"),
+        rho=cur.rho[ok], j=cur.j[ok], j_err=cur.j_err[ok], n=n[ok], parabola_J0=float(par.J0),
+        parabola_R=float(par.R), parabola_key=parabola_key, extremum_rho=res.extremum_rho,
+        extremum_rho_err=res.extremum_rho_err, extremum_rho_curve=res.extremum_rho_curve,
+        extremum_rho_curve_err=res.extremum_rho_curve_err,
     )
 
 

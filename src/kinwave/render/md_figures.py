@@ -2,7 +2,9 @@
 wave-velocity comparison, and the beyond-the-paper collapse and dispersion plots.
 
 Every function takes its data first (plain arrays, dicts, or an object with the attributes of
-``kinwave.analysis.fields.Fields``), options as keywords, and returns a matplotlib Figure.
+``kinwave.analysis.fields.Fields`` or of the Fig. 2 result ``kinwave.analysis.flux_result.FluxDensity``:
+typed, but imported for type checking only, so render runs without the analysis), options as
+keywords, and returns a matplotlib Figure.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from matplotlib.figure import Figure
 
 if TYPE_CHECKING:
     from kinwave.analysis.fields import Fields
+    from kinwave.analysis.flux_result import FluxDensity
 
 
 def _extent(fields: Fields) -> tuple[float, float, float, float]:
@@ -68,31 +71,33 @@ def fig1_color(fields: Fields) -> Figure:
     return fig
 
 
-def _curve(ax: Any, curve: dict[str, list], min_samples: int, **kw: Any) -> None:
-    rho, j, err, n = (np.asarray(curve[k], dtype=float) for k in ("rho", "j", "j_err", "n"))
+def _curve(ax: Any, curve: Any, min_samples: int, **kw: Any) -> None:
+    """The points of a j(rho) curve behind at least ``min_samples`` samples, with error bars;
+    ``curve``: a dict of lists or an object with the arrays ``rho``, ``j``, ``j_err``, ``n``."""
+    get = curve.__getitem__ if isinstance(curve, dict) else lambda k: getattr(curve, k)
+    rho, j, err, n = (np.asarray(get(k), dtype=float) for k in ("rho", "j", "j_err", "n"))
     ok = n >= min_samples
     ax.errorbar(rho[ok], j[ok], yerr=err[ok], fmt="o", ms=3, capsize=2, **kw)
 
 
-def fig2(result: dict[str, Any], *, min_samples: int) -> Figure:
+def fig2(result: FluxDensity, *, min_samples: int) -> Figure:
     """Paper's Fig. 2: j(rho) with error bars, both averaging windows and the Eq. (7) fits; points
     behind fewer than ``min_samples`` (region, time) samples are left out."""
     fig = Figure(figsize=(6.4, 4.6), layout="constrained")
     ax = fig.subplots()
-    rho = np.linspace(0, max(result["long"]["rho"]) * 1.05, 200)
-    iterations = result["averaging_window"]["paper_window"]["iterations"]
-    for key, fit_key, colour, name in (("long", "fit_long", "k", "long average"),
-                                       ("paper_window", "fit_paper_window", "tab:orange",
-                                        f"paper's window ({iterations:,} iterations)")):
-        _curve(ax, result[key], min_samples, color=colour, label=name)
-        fit = result[fit_key]
+    rho = np.linspace(0, max(result.long.rho.tolist()) * 1.05, 200)
+    iterations = result.averaging_window["paper_window"]["iterations"]
+    for curve, fit, colour, name in ((result.long, result.fit_long, "k", "long average"),
+                                     (result.paper_window, result.fit_paper_window, "tab:orange",
+                                      f"paper's window ({iterations:,} iterations)")):
+        _curve(ax, curve, min_samples, color=colour, label=name)
         if fit is not None:
-            j = fit["J0"] * (rho / fit["R"]) * (1 - rho / fit["R"])
-            ax.plot(rho, j, "-" if key == "long" else "--", color=colour, lw=1,
-                    label=fr"fit: $J_0$ = {fit['J0']:.0f} $\pm$ {fit['J0_err']:.0f} cm$^{{-1}}$ s$^{{-1}}$, "
-                          fr"R = {fit['R']:.1f} $\pm$ {fit['R_err']:.1f} cm$^{{-2}}$")
-    ax.axvline(result["paper_extremum_rho"], color="gray", ls=":", lw=1,
-               label=fr"paper: extremum near $\rho$ = {result['paper_extremum_rho']:g} cm$^{{-2}}$")
+            j = fit.J0 * (rho / fit.R) * (1 - rho / fit.R)
+            ax.plot(rho, j, "-" if curve is result.long else "--", color=colour, lw=1,
+                    label=fr"fit: $J_0$ = {fit.J0:.0f} $\pm$ {fit.J0_err:.0f} cm$^{{-1}}$ s$^{{-1}}$, "
+                          fr"R = {fit.R:.1f} $\pm$ {fit.R_err:.1f} cm$^{{-2}}$")
+    ax.axvline(result.paper_extremum_rho, color="gray", ls=":", lw=1,
+               label=fr"paper: extremum near $\rho$ = {result.paper_extremum_rho:g} cm$^{{-2}}$")
     ax.set_xlabel(r"local density $\rho$ (cm$^{-2}$)")
     ax.set_ylabel(r"local flux $j = \rho\langle v\rangle$ (cm$^{-1}$ s$^{-1}$; y up, flow down: j < 0)")
     ax.legend(fontsize=7)

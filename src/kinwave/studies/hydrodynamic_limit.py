@@ -218,7 +218,7 @@ def collapse(rows: list[dict[str, Any]], *, half_width: float, min_samples: int,
     for key in sorted({(r["L"], r["region_size"]) for r in rows}):
         raw, cal = [], []
         for r in (x for x in rows if (x["L"], x["region_size"]) == key):
-            c = pooling.curve_from_dict(r["curve"])
+            c = flux.FluxCurve.from_dict(r["curve"])
             use = (c.n >= min_samples) & np.isfinite(c.j_err) & (c.j_err > 0) & (np.abs(c.rho - r["rho0"]) <= half_width)
             if use.sum() == 0 or not 0 < r["lambda_noise"] <= 1:
                 continue
