@@ -14,7 +14,7 @@
 #   paper_tolerance  why a verdict stands although the paper gives no error bar (an exact closed
 #                 form; a single realisation). Without it and without paper_error: "no error stated"
 #   paper_precision  with paper_tolerance: half a unit of the last digit of a number printed
-#                 without "about" (used in place of the paper's error; see kinwave.pipeline.report)
+#                 without "about" (used in place of the paper's error; see kinwave.publish.report)
 #   fit_quality   key path of the chi2/dof of the fit our value comes from, shown beside it
 #   within        {values, counts, min_count}: no verdict when ours lies outside the sampled range
 #   paper_quote, paper_where   the paper's words and where they stand
@@ -235,7 +235,7 @@ rows:
     config_keys: [closure.p_max]
     note: "The Bagnold closure does not fit our MD flux curve (bagnold.json: fit chi2/dof), so its U(rho_o) inherits that misfit; docs/bagnold.md."
 
-# The outputs the summary's sentences are generated from (kinwave.pipeline.summary); a missing one
+# The outputs the summary's sentences are generated from (kinwave.publish.summary); a missing one
 # gives a sentence that says so.
 summary:
   sources:

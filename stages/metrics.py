@@ -15,18 +15,21 @@ def _json(path: str) -> dict:
 
 @stage("metrics")
 def main(cfg: DictConfig, out: Outputs) -> None:
-    from kinwave.pipeline import config_refs, plot_data, report
+    from kinwave.analysis.flux_result import FluxDensity
+    from kinwave.pipeline import config_refs
+    from kinwave.publish import metrics, plot_data
 
     declared = OmegaConf.to_container(OmegaConf.load(cfg.inputs.report_rows))
     specs = config_refs.resolve({"rows": declared["rows"], "paper": OmegaConf.to_container(cfg.paper)})["rows"]  # their {ref:paper...}
-    values = report.metrics(specs, _json(cfg.inputs.report)["rows"])  # type: ignore[arg-type]
-    values |= report.key_metrics(OmegaConf.to_container(cfg.extra, resolve=True), project_root())  # type: ignore[arg-type]
+    values = metrics.metrics(specs, _json(cfg.inputs.report)["rows"])  # type: ignore[arg-type]
+    values |= metrics.key_metrics(OmegaConf.to_container(cfg.extra, resolve=True), project_root())  # type: ignore[arg-type]
     figs = Path(cfg.figures_dir)
     out.json(figs / "metrics.json", values)
     plots = out.folder(figs / "plots")  # its files depend on the config: no stale one kept
-    out.text(plots / "flux_density.csv", plot_data.csv_text(plot_data.flux_curve(_json(cfg.inputs.flux_density))))
+    out.text(plots / "flux_density.csv", plot_data.csv_text(
+        plot_data.flux_curve(FluxDensity.read(cfg.inputs.flux_density), _json(cfg.inputs.eq7_fit))))
     out.text(plots / "contrast.csv", plot_data.csv_text(
-        plot_data.contrast_curve(Path(cfg.inputs.interfaces_h5), _json(cfg.inputs.interfaces))))
+        plot_data.contrast_curve(Path(cfg.inputs.interfaces_h5), _json(cfg.inputs.contrast_theory))))
     for integrator, rows in plot_data.md_pareto(_json(cfg.inputs.md_speed_vs_error)).items():
         out.text(plots / f"md_pareto_{integrator}.csv", plot_data.csv_text(rows))
 

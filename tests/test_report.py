@@ -28,7 +28,7 @@ from omegaconf import OmegaConf  # noqa: E402
 from stage_config import stage_config  # noqa: E402
 
 from kinwave.io import catalog
-from kinwave.pipeline import report, summary  # noqa: E402
+from kinwave.publish import page, report, summary  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 SIGMA = 2.0
@@ -59,7 +59,7 @@ def test_verdict_without_any_error():
     (17.5157, None, "17.52"),
 ])
 def test_value_pm_error_to_two_significant_digits_of_the_error(value, error, text):
-    assert report.format_pm(value, error) == text
+    assert page.format_pm(value, error) == text
 
 
 @pytest.fixture()
@@ -104,7 +104,7 @@ def test_quoted_precision_stands_in_for_a_missing_error_bar(outputs):
                                 paper_value=33.0, paper_precision=0.5, paper_tolerance="printed digits"),
                            outputs, SIGMA)
     assert row.z == pytest.approx(3.0 / 0.5) and row.verdict.startswith("differs")
-    assert "\u00b10.5: printed digits" in report.table([row])[1][0][1]
+    assert "\u00b10.5: printed digits" in page.table([row])[1][0][1]
     near = report.build_row(spec(source="paper_figures/interfaces.json", value="count.mean",
                                  paper_value=30.4, paper_precision=0.5, paper_tolerance="printed digits"),
                             outputs, SIGMA)
@@ -138,7 +138,7 @@ def test_no_verdict_without_an_error_or_a_stated_tolerance(outputs):
     bare = report.build_row(spec(source="paper_figures/interfaces.json", value="m0", error="m0_sem",
                                  paper_value=0.4), outputs, SIGMA)
     assert bare.verdict == "no error stated" and bare.z is None and bare.value == 0.5
-    assert "(no error stated)" in report.table([bare])[1][0][1]
+    assert "(no error stated)" in page.table([bare])[1][0][1]
     exact = report.build_row(spec(source="paper_figures/interfaces.json", value="m0", error="m0_sem",
                                   paper_value=0.4, paper_tolerance="exact"), outputs, SIGMA)
     assert exact.verdict.startswith("differs") and exact.z == pytest.approx(0.1 / 0.01)
@@ -170,7 +170,7 @@ def test_an_extremum_outside_the_sampled_range_gets_no_verdict(tmp_path):
     row = report.build_row(row_spec, tmp_path, SIGMA)
     # 16.0 lies below the lowest density sampled by >= 50: 17.0 (15.5 has only 3 samples)
     assert row.verdict.startswith("no verdict: extrapolated") and "17" in row.verdict and row.z is None
-    assert "\u03c7\u00b2/dof = 8.8" in report.table([row])[1][0][2]
+    assert "\u03c7\u00b2/dof = 8.8" in page.table([row])[1][0][2]
     data["curve"]["n"][0] = 60  # now 15.5 counts: 16.0 is inside, and agrees with 16.2
     (figs / "flux.json").write_text(json.dumps(data))
     catalog.register(figs / "flux.json", stage="s", config={}, seed=0, root=tmp_path)
@@ -237,14 +237,38 @@ def test_summary_sentence_of_the_flux_says_whether_it_is_traffic_like():
     assert "is not traffic-like" in summary.flux_shape([], src, SIGMA)
 
 
+def _tube(length: float) -> dict:
+    return {"md": {"length": {"value": length}}}
+
+
 def test_summary_sentence_of_the_tube_length():
     rows = [{"L": L, "rho0": 22.5, "region_size": 1.0, "U": u, "U_err": 0.7} for L, u in ((15, 55.7), (120, 39.0))]
     rows += [{"L": L, "rho0": 15.0, "region_size": 1.0, "U": -11.0, "U_err": 0.4} for L in (15, 120)]
-    text = summary.finite_size([], {"kinetic_limit": [{k: str(v) for k, v in r.items()} for r in rows]}, SIGMA)
+    text = summary.finite_size([], {"kinetic_limit": [{k: str(v) for k, v in r.items()} for r in rows],
+                                    "paper": _tube(15.0)}, SIGMA)
     assert "55.70 ± 0.70 against 39.00 ± 0.70 at rho0 = 22.5" in text and "rho0 = 15" not in text
+    assert "paper's tube (L = 15 cm)" in text and "(L = 15 against L = 120" in text
     rows[1]["U"] = 55.0
-    text = summary.finite_size([], {"kinetic_limit": [{k: str(v) for k, v in r.items()} for r in rows]}, SIGMA)
+    text = summary.finite_size([], {"kinetic_limit": [{k: str(v) for k, v in r.items()} for r in rows],
+                                    "paper": _tube(15.0)}, SIGMA)
     assert "agrees with L = 120 at every rho0" in text
+
+
+def test_summary_sentence_of_the_tube_length_takes_the_papers_length_from_its_numbers():
+    rows = [{"L": L, "rho0": 22.5, "region_size": 1.0, "U": u, "U_err": 0.7} for L, u in
+            ((15, 55.7), (60, 48.0), (120, 39.0))]
+    src = {"kinetic_limit": [{k: str(v) for k, v in r.items()} for r in rows]}
+    text = summary.sentences([], src, SIGMA, paper=_tube(60.0))["new"][0]
+    assert "paper's tube (L = 60 cm)" in text and "48.00 ± 0.70 against 39.00 ± 0.70" in text
+    assert summary.sentences([], src, SIGMA)["new"][0] == "The finite-size effect: the output lacks 'md'."
+
+
+def test_tally_says_one_gets_no_verdict():
+    rows = [report.Row("q", 1.0, 1.0, "", None, "", verdict=v) for v in
+            ("agrees (0.5 σ)", "no verdict: extrapolated (the fit puts it at 30)")]
+    assert summary.tally(rows) == "Of the 2 numbers of the paper compared below, 1 agree, 1 gets no verdict " \
+                                  "(an extrapolation)."
+    assert "2 get no verdict" in summary.tally(rows[1:] * 2)
 
 
 def test_tally_counts_each_kind_of_verdict():
@@ -370,8 +394,8 @@ def test_report_stage_on_synthetic_outputs_of_every_declared_row(tmp_path):
 def test_generated_section_is_included_with_its_headings_one_level_down(tmp_path):
     sec = tmp_path / "kinetic_limit.md"
     sec.write_text("# Verdict\n\ntext with a # that is no heading\n\n## Detail\n")
-    text = report.section(sec)
+    text = page.section(sec)
     assert text.splitlines()[0] == "## Verdict" and "### Detail" in text and "a # that" in text
-    md = report.markdown("T", "intro", [], [], tmp_path, [text])
+    md = page.markdown("T", "intro", [], [], tmp_path, [text])
     assert md.index("## Verdict") < md.index("## Figures")
-    assert "Missing (absent.md not produced (run its stage))" in report.section(tmp_path / "absent.md")
+    assert "Missing (absent.md not produced (run its stage))" in page.section(tmp_path / "absent.md")

@@ -15,7 +15,7 @@ from scipy.stats import norm
 from stage_config import stage_config
 
 from kinwave.io import catalog
-from kinwave.pipeline import report
+from kinwave.publish import report
 from kinwave.studies import hydrodynamic_limit as hl
 
 

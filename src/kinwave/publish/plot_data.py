@@ -1,6 +1,8 @@
 """Small tables for ``dvc plots``, derived from what the stages already wrote: the flux-density
 curve with its Eq. (7) parabola (Fig. 2), the contrast M(t) with its first-generation analytic
-curve (Fig. 4), and the MD integrators' cost against error (the speed-against-error Pareto).
+curve (Fig. 4), and the MD integrators' cost against error (the speed-against-error Pareto). Each
+theory curve is the one the stage that computed it wrote (flux_density: eq7_fit.json; interfaces:
+contrast_theory.json); nothing is fitted or evaluated here.
 
 Each function returns a list of rows (dicts with the same keys); :func:`csv_text` writes them.
 """
@@ -9,14 +11,14 @@ from __future__ import annotations
 
 import csv
 import io
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import h5py
 import numpy as np
 
-from kinwave.analysis import flux, pooling
-from kinwave.interfaces import theory
+from kinwave.analysis.flux_result import FluxDensity
 
 
 def csv_text(rows: list[dict[str, Any]]) -> str:
@@ -30,31 +32,33 @@ def csv_text(rows: list[dict[str, Any]]) -> str:
     return buf.getvalue()
 
 
-def flux_curve(flux_density: dict[str, Any]) -> list[dict[str, float]]:
-    """Fig. 2: the long-window j(rho) (points with at least ``min_samples`` samples, the ones the
-    fit uses) and the parabola of Eq. (7) fitted to them, from the flux stage's JSON."""
-    curve = pooling.curve_from_dict(flux_density["long"])
-    min_samples = int(flux_density["min_samples"])
-    fit = flux.fit_parabola(curve, min_samples=min_samples)
-    keep = curve.n >= min_samples
+def flux_curve(result: FluxDensity, fit: Mapping[str, list[float]]) -> list[dict[str, float]]:
+    """Fig. 2: the long-window j(rho) of the flux stage's result (points with at least
+    ``min_samples`` samples, the ones the fit uses) beside the Eq. (7) parabola fitted to them,
+    as the stage evaluated it at those densities (``fit``: its eq7_fit.json, ``rho`` and ``j_fit``)."""
+    curve = result.long
+    keep = curve.n >= result.min_samples
     rho = curve.rho[keep]
+    if rho.tolist() != list(fit["rho"]):
+        raise ValueError("the Eq. (7) curve is not at the densities of the flux-density result "
+                         "(eq7_fit.json and flux_density.json from different runs of stage flux_density)")
     return [{"rho": float(r), "j": float(j), "j_err": float(e), "j_fit": float(f)}
-            for r, j, e, f in zip(rho, curve.j[keep], curve.j_err[keep], fit.j(rho))]
+            for r, j, e, f in zip(rho, curve.j[keep], curve.j_err[keep], fit["j_fit"])]
 
 
-def contrast_curve(interfaces_h5: Path, summary: dict[str, Any]) -> list[dict[str, float]]:
-    """Fig. 4: the mean over runs of M(t) - M(0) with its standard error, and the analytic
-    first-generation contrast M_1(t) - M(0) of the paper's short-time result, at the times of the
-    interface stage's many-run ensemble (``contrast_many`` of its HDF5 file; the model from its
-    JSON summary)."""
+def contrast_curve(interfaces_h5: Path, theory: Mapping[str, list[float]]) -> list[dict[str, float]]:
+    """Fig. 4: the mean over runs of M(t) - M(0) with its standard error, at the times of the
+    interface stage's many-run ensemble (``contrast_many`` of its HDF5 file), beside the analytic
+    first-generation contrast M_1(t) - M(0) of the paper's short-time result as that stage
+    evaluated it at those times (``theory``: its contrast_theory.json, ``t`` and ``M1_minus_M0``)."""
     with h5py.File(interfaces_h5, "r") as fh:
         times = fh["contrast_many/time"][()]
         contrast = fh["contrast_many/contrast"][()]
-    m = summary["model"]
+    if times.tolist() != list(theory["t"]):
+        raise ValueError("the analytic contrast is not at the times of the many-run ensemble "
+                         "(contrast_theory.json and interfaces.h5 from different runs of stage interfaces)")
+    analytic = theory["M1_minus_M0"]
     rise = contrast - contrast[:, :1]
-    analytic = theory.contrast_first_generation(times, int(m["n0"]), float(m["w"]), length=float(m["length"]),
-                                                j0=float(m["j0"]), r=float(m["r"])) \
-        - theory.contrast_initial(float(m["w"]), int(m["n0"]))
     sem = rise.std(axis=0, ddof=1) / np.sqrt(rise.shape[0])
     return [{"t": float(t), "M_minus_M0": float(v), "M_minus_M0_err": float(e), "analytic": float(a)}
             for t, v, e, a in zip(times, rise.mean(axis=0), sem, analytic)]

@@ -16,7 +16,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from kinwave.pipeline.report import VERDICT_KINDS, Row, format_pm, verdict, verdict_kind
+from kinwave.publish.page import format_pm
+from kinwave.publish.report import VERDICT_KINDS, Row, verdict, verdict_kind
 
 HEADS = ("reproduced", "not reproduced", "new")
 
@@ -29,7 +30,9 @@ def tally(rows: list[Row]) -> str:
     words = {"agrees": "agree", "weak": "agree only weakly (the paper's error bar does not exclude 0)",
              "differs": "differ", "no error stated": "have no error stated on one side (both numbers shown)",
              "extrapolated": "get no verdict (an extrapolation)", "missing": "have no number"}
-    parts = [f"{counts[k]} {words[k]}" for k in VERDICT_KINDS if counts[k]]
+    singular = {"extrapolated": "gets no verdict (an extrapolation)"}  # the verbs that agree with a count of 1
+    parts = [f"{counts[k]} {singular.get(k, words[k]) if counts[k] == 1 else words[k]}"
+             for k in VERDICT_KINDS if counts[k]]
     return f"Of the {len(rows)} numbers of the paper compared below, " + ", ".join(parts) + "."
 
 
@@ -136,22 +139,25 @@ def eq3_paper(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
 
 
 def finite_size(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
-    """New: the paper's tube (L = 15) against the longest tube, regions of about 1 cm."""
+    """New: the paper's tube (its L, conf/paper.yaml md.length under ``src["paper"]``) against the
+    longest tube, regions of about 1 cm."""
     kl = _need(src, "kinetic_limit")
+    paper_l = float(src["paper"]["md"]["length"]["value"])
     one = [r for r in kl if abs(float(r["region_size"]) - 1.0) < 0.2]
     longest = max(float(r["L"]) for r in one)
     parts = []
     for rho0 in sorted({float(r["rho0"]) for r in one}):
         by_l = {float(r["L"]): (float(r["U"]), float(r["U_err"])) for r in one if float(r["rho0"]) == rho0}
-        if 15.0 in by_l and longest in by_l:
-            (u, e), (w, f) = by_l[15.0], by_l[longest]
+        if paper_l in by_l and longest in by_l:
+            (u, e), (w, f) = by_l[paper_l], by_l[longest]
             z = abs(u - w) / math.hypot(e, f)
             if z > sigma:
                 parts.append(f"{format_pm(u, e)} against {format_pm(w, f)} at rho0 = {rho0:g} ({z:.1f} \u03c3)")
     if not parts:
-        return f"The finite-size effect: U in the paper's tube (L = 15) agrees with L = {longest:g} at every rho0."
-    return (f"The finite-size effect: the paper's tube (L = 15 cm) is not a long tube: U = " + "; ".join(parts)
-            + f" cm/s (L = 15 against L = {longest:g}, regions of about 1 cm).")
+        return (f"The finite-size effect: U in the paper's tube (L = {paper_l:g}) agrees with L = {longest:g} at "
+                "every rho0.")
+    return (f"The finite-size effect: the paper's tube (L = {paper_l:g} cm) is not a long tube: U = " + "; ".join(parts)
+            + f" cm/s (L = {paper_l:g} against L = {longest:g}, regions of about 1 cm).")
 
 
 def transition(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
@@ -205,11 +211,13 @@ def load_sources(sources: dict[str, str], root: Path) -> dict[str, Any]:
     return out
 
 
-def sentences(rows: list[Row], src: dict[str, Any], sigma: float,
-              files: dict[str, str] | None = None) -> dict[str, list[str]]:
+def sentences(rows: list[Row], src: dict[str, Any], sigma: float, files: dict[str, str] | None = None,
+              paper: dict[str, Any] | None = None) -> dict[str, list[str]]:
     """Every sentence under its head; a sentence whose output is missing (``files``: its path by
-    name) or lacks a key says so."""
+    name) or lacks a key says so. ``paper``: the paper's numbers (conf/paper.yaml) the sentences
+    compare with, given to each as ``src["paper"]``."""
     files = files or {}
+    src = {**src, "paper": paper or {}}
     out: dict[str, list[str]] = {}
     for head, items in SENTENCES.items():
         out[head] = []

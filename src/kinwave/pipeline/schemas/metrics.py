@@ -18,7 +18,9 @@ class Inputs:
     report_rows: str = non_empty()
     interfaces: str = non_empty()
     interfaces_h5: str = non_empty()
+    contrast_theory: str = non_empty()
     flux_density: str = non_empty()
+    eq7_fit: str = non_empty()
     md_speed_vs_error: str = non_empty()
 
 

@@ -1,5 +1,5 @@
 """Schema of conf/report.yaml: the replication report's rows (the paper's number beside ours), its
-figures and sections (kinwave.pipeline.report reads them; keys it does without are omittable)."""
+figures and sections (kinwave.publish.report reads them; keys it does without are omittable)."""
 
 from __future__ import annotations
 
