@@ -146,6 +146,7 @@ stages:
           - blocking_check
       - conf/analysis/steady.yaml:
     outs:
+      - data/flux_density
       - paper_figures/flux_density.json:
           cache: false
           persist: true
@@ -391,6 +392,7 @@ stages:
       - conf/base
       - src/kinwave/__init__.py
       - src/kinwave/numba_cache.py
+      - src/kinwave/analysis
       - src/kinwave/continuum
       - src/kinwave/render
       - src/kinwave/io
@@ -607,6 +609,7 @@ stages:
       - src/kinwave/numba_cache.py
       - src/kinwave/io
       - src/kinwave/pipeline
+      - src/kinwave/publish
       - paper_figures/interfaces.json
       - paper_figures/flux_density.json
       - paper_figures/wave_velocity.csv
@@ -663,16 +666,17 @@ stages:
       - conf/base
       - src/kinwave/__init__.py
       - src/kinwave/numba_cache.py
-      - src/kinwave/md
       - src/kinwave/analysis
-      - src/kinwave/interfaces
       - src/kinwave/io
       - src/kinwave/pipeline
+      - src/kinwave/publish
       - paper_figures/REPORT.json
       - paper_figures/interfaces.json
       - paper_figures/flux_density.json
+      - data/flux_density/eq7_fit.json
       - paper_figures/md_speed_vs_error.json
       - data/interfaces/interfaces.h5
+      - data/interfaces/contrast_theory.json
       - conf/paper.yaml
     metrics:
       - paper_figures/metrics.json:

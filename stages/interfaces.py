@@ -4,6 +4,10 @@ interface model (Lee & Leibig 1994, last third; kinwave.interfaces.ensemble.stud
     python stages/interfaces.py n0=1000 seed=3
     python stages/interfaces.py -m n0=1000,10000 seed=0,1,2
 
+Beside the ensemble's arrays (out_dir/interfaces.h5), out_dir/contrast_theory.json holds the analytic
+first-generation contrast M_1(t) - M(0) at the times of Fig. 4(b)'s many-run ensemble, the theory
+curve the plot data draws beside the measured mean.
+
 The measured seconds of marching vary from run to run: they go to ``timings_file`` (untracked), with
 the speed-against-error figure against them beside it; the tracked one is against the number of steps.
 """
@@ -44,6 +48,7 @@ def main(cfg: DictConfig, out: Outputs) -> None:
                    cost_label=f"wall time of one run, s (median of {cfg.march.repeats})"))
     ensemble.save(out.path(Path(cfg.out_dir) / "interfaces.h5"), res.groups,
                   provenance_record(cfg, stage="interfaces", seed=cfg.seed))
+    out.json(Path(cfg.out_dir) / "contrast_theory.json", {"t": res.many["t"], "M1_minus_M0": res.many["theory"]})
 
 
 if __name__ == "__main__":

@@ -20,7 +20,8 @@ REDUCED = [
     "march.steps=[10,100]", "march.repeats=1", "workers=1",
 ]
 OUTPUTS = ["fig3_interfaces.png", "fig4_contrast.png", "interfaces_speed_vs_error.png", "interfaces.json",
-           "interfaces.h5"]
+           "interfaces.h5", "contrast_theory.json"]
+DATA = ("interfaces.h5", "contrast_theory.json")  # in out_dir; the rest in figures_dir
 
 
 def _run(args: list[str]) -> None:
@@ -33,7 +34,7 @@ def _run(args: list[str]) -> None:
 @pytest.mark.slow
 def test_stage_writes_registered_outputs(tmp_path):
     _run([*REDUCED, f"out_dir={tmp_path}/data", f"figures_dir={tmp_path}/figs"])
-    paths = {name: tmp_path / ("data" if name.endswith(".h5") else "figs") / name for name in OUTPUTS}
+    paths = {name: tmp_path / ("data" if name in DATA else "figs") / name for name in OUTPUTS}
     for path in paths.values():
         entry = catalog.entry_for(path, tmp_path)
         assert entry["stage"] == "interfaces" and entry["seed"] == 0
@@ -51,6 +52,10 @@ def test_stage_writes_registered_outputs(tmp_path):
         assert fh["contrast_many/contrast"].shape == (6, 13 + 2)  # t = 0, 12 log times, 2 extra late times
         assert fh["contrast_many/time"].attrs["unit"] == "R L / J0"
         assert fh["count_at_t/count"].shape == (30,)
+        times = fh["contrast_many/time"][()].tolist()
+    theory = json.loads(paths["contrast_theory.json"].read_text())  # Fig. 4's analytic curve, at the same times
+    assert theory["t"] == times and len(theory["M1_minus_M0"]) == len(times)
+    assert theory["M1_minus_M0"][0] == pytest.approx(0.0, abs=1e-12)  # M_1(0) = E[M(0)] = 2W/3
 
 
 @pytest.mark.slow

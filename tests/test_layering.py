@@ -1,9 +1,15 @@
 """Dependencies between the parts of the package run one way (read statically, nothing imported).
 
 md (Eqs. (1a)-(1b)) knows nothing of what is computed from its trajectories; the analysis
-(Figs. 1-2, Eq. (3)) nothing of the studies, the continuum, the interface model or the pipeline;
-render and io know no physics. Imports under ``if TYPE_CHECKING:`` are type-only and allowed. No
-two subpackages import each other, directly or through others.
+(Figs. 1-2, Eq. (3)) nothing of the studies, the continuum, the interface model or what runs and
+publishes them; the continuum (Eqs. (4)-(7)) and the interface model (Figs. 3-4) nothing of each
+other, of the studies or of the pipeline; the studies nothing of the pipeline; render and io know
+no physics; the pipeline (the stage wrapper, the configs' schemas, the command) no physics and
+nothing of what is published; publish (the report, the metrics and the plot data) reads the stages'
+outputs, taking result types from the analysis that owns them but nothing of the MD, the continuum,
+the interface model or the studies (their theory curves come from the stages' outputs), and draws
+nothing. Imports under ``if TYPE_CHECKING:`` are type-only and allowed. No two subpackages import
+each other, directly or through others.
 """
 
 from __future__ import annotations
@@ -12,11 +18,17 @@ import pytest
 from kinwave_imports import SRC, imported_modules, package_modules, subpackage
 
 PHYSICS = {"md", "analysis", "continuum", "interfaces", "studies"}
+RUNNERS = {"pipeline", "publish"}  # what runs the stages and what publishes their outputs
 FORBIDDEN = {
-    "md": {"analysis", "continuum", "interfaces", "studies", "render", "pipeline"},
-    "analysis": {"studies", "render", "pipeline", "continuum", "interfaces"},
-    "render": PHYSICS,
-    "io": PHYSICS,
+    "md": {"analysis", "continuum", "interfaces", "studies", "render"} | RUNNERS,
+    "analysis": {"studies", "render", "continuum", "interfaces"} | RUNNERS,
+    "continuum": {"interfaces", "studies", "render"} | RUNNERS,
+    "interfaces": {"md", "analysis", "continuum", "studies", "render"} | RUNNERS,
+    "studies": {"render"} | RUNNERS,
+    "render": PHYSICS | RUNNERS,
+    "io": PHYSICS | {"render"} | RUNNERS,
+    "pipeline": PHYSICS | {"render", "publish"},
+    "publish": {"md", "continuum", "interfaces", "studies", "render", "pipeline"},
 }
 
 
@@ -68,7 +80,11 @@ def test_no_import_cycle_between_subpackages():
 
 def test_every_part_of_the_paper_is_a_subpackage():
     parts = {subpackage(m) for m in package_modules()} - {None}
-    assert parts >= PHYSICS | {"render", "io", "pipeline"}
+    assert parts >= PHYSICS | {"render", "io"} | RUNNERS
+
+
+def test_every_part_has_a_row():
+    assert {subpackage(m) for m in package_modules()} - {None} == set(FORBIDDEN)
 
 
 # --- the checks fail where they should -------------------------------------------------------
@@ -91,9 +107,15 @@ def _package(tmp_path, files: dict[str, str]):
     ("analysis/flux.py", "def f():\n    import kinwave.pipeline.report\n", "kinwave.analysis.flux imports kinwave.pipeline"),
     ("render/figs.py", "from kinwave.analysis.fields import Fields\n", "kinwave.render.figs imports kinwave.analysis"),
     ("io/catalog.py", "from kinwave import md\n", "kinwave.io.catalog imports kinwave.md"),
+    ("pipeline/cli.py", "from kinwave.analysis import fields\n", "kinwave.pipeline.cli imports kinwave.analysis"),
+    ("pipeline/cli.py", "from kinwave.publish import report\n", "kinwave.pipeline.cli imports kinwave.publish"),
+    ("publish/plot_data.py", "import kinwave.md.engine\n", "kinwave.publish.plot_data imports kinwave.md"),
+    ("publish/page.py", "from kinwave.render import md_figures\n", "kinwave.publish.page imports kinwave.render"),
+    ("continuum/study.py", "from kinwave.interfaces import theory\n", "kinwave.continuum.study imports kinwave.interfaces"),
 ])
 def test_a_forbidden_import_is_caught(tmp_path, importer, statement, expected):
-    src = _package(tmp_path, {"analysis/fields.py": "", "md/__init__.py": "", "pipeline/report.py": "",
+    src = _package(tmp_path, {"analysis/fields.py": "", "md/engine.py": "", "pipeline/report.py": "",
+                              "publish/report.py": "", "render/md_figures.py": "", "interfaces/theory.py": "",
                               importer: statement})
     found = violations(part_imports(src))
     assert len(found) == 1 and found[0].startswith(expected), found
