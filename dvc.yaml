@@ -607,6 +607,7 @@ stages:
       - conf/base
       - src/kinwave/__init__.py
       - src/kinwave/numba_cache.py
+      - src/kinwave/analysis
       - src/kinwave/io
       - src/kinwave/pipeline
       - src/kinwave/publish

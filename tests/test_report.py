@@ -25,6 +25,7 @@ import pytest  # noqa: E402
 from hypothesis import given  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 from omegaconf import OmegaConf  # noqa: E402
+from flux_result_doc import flux_density_doc  # noqa: E402
 from stage_config import stage_config  # noqa: E402
 
 from kinwave.io import catalog
@@ -229,12 +230,23 @@ def test_summary_sentences_of_the_scale_and_zero_follow_their_outputs():
 
 def test_summary_sentence_of_the_flux_says_whether_it_is_traffic_like():
     curve = {"rho": [10, 15, 20, 25], "j": [-400, -600, -650, -300], "j_err": [5, 5, 5, 5], "n": [60] * 4}
-    src = {"flux_density": {"long": curve, "min_samples": 50}}
+    src = {"flux_density": flux_density_doc(curve, min_samples=50)}
     assert "is traffic-like" in summary.flux_shape([], src, SIGMA) and "650.0 ± 5.0" in summary.flux_shape([], src, SIGMA)
     curve["j"] = [-400, -500, -600, -700]  # |j| still rising at the densest sampled rho
     assert "is not traffic-like" in summary.flux_shape([], src, SIGMA)
     curve["j"] = [-700, -600, -500, -400]  # |j| largest at the most dilute sampled rho
     assert "is not traffic-like" in summary.flux_shape([], src, SIGMA)
+
+
+def test_summary_sentence_of_the_flux_extremum_reads_the_result_by_its_type():
+    curve = {"rho": [10, 15, 20, 25], "j": [-400, -600, -650, -300], "j_err": [5, 5, 5, 5], "n": [60] * 4}
+    src = {"flux_density": flux_density_doc(curve, extremum_rho_curve=21.99, extremum_rho_curve_err=0.13)}
+    said = summary.sentences([], src, SIGMA)["not reproduced"]
+    assert "largest at rho = 21.99 ± 0.13" in said[2] and "puts it at 16.50 ± 0.50 (chi2/dof = 1:" in said[2]
+    del src["flux_density"]["min_samples"]
+    said = summary.sentences([], src, SIGMA)
+    assert said["not reproduced"][2] == "The flux extremum: flux-density result lacks 'min_samples'."
+    assert said["reproduced"][2] == "The flux-density relation: flux-density result lacks 'min_samples'."
 
 
 def _tube(length: float) -> dict:

@@ -16,6 +16,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from kinwave.analysis.flux_result import FluxDensity
 from kinwave.publish.page import format_pm
 from kinwave.publish.report import VERDICT_KINDS, Row, verdict, verdict_kind
 
@@ -79,11 +80,16 @@ def waves(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
             f"each of the paper's densities (wave_sensitivity, baseline).")
 
 
+def _flux_density(src: dict[str, Any]) -> FluxDensity:
+    """The flux stage's result, parsed by its own type (a missing key: ValueError naming it)."""
+    return FluxDensity.from_json(_need(src, "flux_density"))
+
+
 def flux_shape(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
     """Reproduced (or not): a traffic-like j(rho), |j| largest inside the sampled range."""
-    flux = _need(src, "flux_density")
-    c = flux["long"]
-    pts = [(r, abs(j), e) for r, j, e, n in zip(c["rho"], c["j"], c["j_err"], c["n"]) if n >= flux["min_samples"]]
+    flux = _flux_density(src)
+    c = flux.long
+    pts = [(r, abs(j), e) for r, j, e, n in zip(c.rho, c.j, c.j_err, c.n) if n >= flux.min_samples]
     top = max(pts, key=lambda p: p[1])
     first, last = pts[0], pts[-1]
     rises = top[1] - first[1] > sigma * math.hypot(top[2], first[2])
@@ -120,13 +126,12 @@ def zero(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
 
 def extremum(rows: list[Row], src: dict[str, Any], sigma: float) -> str:
     """Not reproduced: the density of the flux extremum, measured curve and parabola, against the paper's."""
-    flux = _need(src, "flux_density")
-    fit = flux["fit_long"]
+    flux = _flux_density(src)
     return (f"The flux extremum: the measured j(rho) is largest at rho = "
-            f"{format_pm(flux['extremum_rho_curve'], flux['extremum_rho_curve_err'])}, the parabola of Eq. (7) "
-            f"puts it at {format_pm(flux['extremum_rho'], flux['extremum_rho_err'])} (chi2/dof = "
-            f"{fit['chi2_dof']:.3g}: the parabola does not describe the curve), the paper at about "
-            f"{flux['paper_extremum_rho']:g} with no error stated.")
+            f"{format_pm(flux.extremum_rho_curve, flux.extremum_rho_curve_err)}, the parabola of Eq. (7) "
+            f"puts it at {format_pm(flux.extremum_rho, flux.extremum_rho_err)} (chi2/dof = "
+            f"{flux.fit_long.chi2_dof:.3g}: the parabola does not describe the curve), the paper at about "
+            f"{flux.paper_extremum_rho:g} with no error stated.")
 
 
 def eq3_paper(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
@@ -226,8 +231,10 @@ def sentences(rows: list[Row], src: dict[str, Any], sigma: float, files: dict[st
                 out[head].append(f(rows, src, sigma))
             except NotProduced as exc:
                 out[head].append(f"{topic}: {files.get(str(exc), str(exc))} not produced (run its stage).")
-            except (KeyError, TypeError, ValueError, IndexError) as exc:
+            except (KeyError, TypeError, IndexError) as exc:
                 out[head].append(f"{topic}: the output lacks {exc}.")
+            except ValueError as exc:  # an output its type cannot read (the message names the key)
+                out[head].append(f"{topic}: {exc}.")
     return out
 
 
