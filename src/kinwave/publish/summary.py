@@ -16,7 +16,9 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from kinwave.pipeline.report import VERDICT_KINDS, Row, format_pm, verdict, verdict_kind
+from kinwave.analysis.flux_result import FluxDensity
+from kinwave.publish.page import format_pm
+from kinwave.publish.report import VERDICT_KINDS, Row, verdict, verdict_kind
 
 HEADS = ("reproduced", "not reproduced", "new")
 
@@ -29,7 +31,9 @@ def tally(rows: list[Row]) -> str:
     words = {"agrees": "agree", "weak": "agree only weakly (the paper's error bar does not exclude 0)",
              "differs": "differ", "no error stated": "have no error stated on one side (both numbers shown)",
              "extrapolated": "get no verdict (an extrapolation)", "missing": "have no number"}
-    parts = [f"{counts[k]} {words[k]}" for k in VERDICT_KINDS if counts[k]]
+    singular = {"extrapolated": "gets no verdict (an extrapolation)"}  # the verbs that agree with a count of 1
+    parts = [f"{counts[k]} {singular.get(k, words[k]) if counts[k] == 1 else words[k]}"
+             for k in VERDICT_KINDS if counts[k]]
     return f"Of the {len(rows)} numbers of the paper compared below, " + ", ".join(parts) + "."
 
 
@@ -76,11 +80,16 @@ def waves(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
             f"each of the paper's densities (wave_sensitivity, baseline).")
 
 
+def _flux_density(src: dict[str, Any]) -> FluxDensity:
+    """The flux stage's result, parsed by its own type (a missing key: ValueError naming it)."""
+    return FluxDensity.from_json(_need(src, "flux_density"))
+
+
 def flux_shape(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
     """Reproduced (or not): a traffic-like j(rho), |j| largest inside the sampled range."""
-    flux = _need(src, "flux_density")
-    c = flux["long"]
-    pts = [(r, abs(j), e) for r, j, e, n in zip(c["rho"], c["j"], c["j_err"], c["n"]) if n >= flux["min_samples"]]
+    flux = _flux_density(src)
+    c = flux.long
+    pts = [(r, abs(j), e) for r, j, e, n in zip(c.rho, c.j, c.j_err, c.n) if n >= flux.min_samples]
     top = max(pts, key=lambda p: p[1])
     first, last = pts[0], pts[-1]
     rises = top[1] - first[1] > sigma * math.hypot(top[2], first[2])
@@ -117,13 +126,12 @@ def zero(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
 
 def extremum(rows: list[Row], src: dict[str, Any], sigma: float) -> str:
     """Not reproduced: the density of the flux extremum, measured curve and parabola, against the paper's."""
-    flux = _need(src, "flux_density")
-    fit = flux["fit_long"]
+    flux = _flux_density(src)
     return (f"The flux extremum: the measured j(rho) is largest at rho = "
-            f"{format_pm(flux['extremum_rho_curve'], flux['extremum_rho_curve_err'])}, the parabola of Eq. (7) "
-            f"puts it at {format_pm(flux['extremum_rho'], flux['extremum_rho_err'])} (chi2/dof = "
-            f"{fit['chi2_dof']:.3g}: the parabola does not describe the curve), the paper at about "
-            f"{flux['paper_extremum_rho']:g} with no error stated.")
+            f"{format_pm(flux.extremum_rho_curve, flux.extremum_rho_curve_err)}, the parabola of Eq. (7) "
+            f"puts it at {format_pm(flux.extremum_rho, flux.extremum_rho_err)} (chi2/dof = "
+            f"{flux.fit_long.chi2_dof:.3g}: the parabola does not describe the curve), the paper at about "
+            f"{flux.paper_extremum_rho:g} with no error stated.")
 
 
 def eq3_paper(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
@@ -136,22 +144,25 @@ def eq3_paper(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
 
 
 def finite_size(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
-    """New: the paper's tube (L = 15) against the longest tube, regions of about 1 cm."""
+    """New: the paper's tube (its L, conf/paper.yaml md.length under ``src["paper"]``) against the
+    longest tube, regions of about 1 cm."""
     kl = _need(src, "kinetic_limit")
+    paper_l = float(src["paper"]["md"]["length"]["value"])
     one = [r for r in kl if abs(float(r["region_size"]) - 1.0) < 0.2]
     longest = max(float(r["L"]) for r in one)
     parts = []
     for rho0 in sorted({float(r["rho0"]) for r in one}):
         by_l = {float(r["L"]): (float(r["U"]), float(r["U_err"])) for r in one if float(r["rho0"]) == rho0}
-        if 15.0 in by_l and longest in by_l:
-            (u, e), (w, f) = by_l[15.0], by_l[longest]
+        if paper_l in by_l and longest in by_l:
+            (u, e), (w, f) = by_l[paper_l], by_l[longest]
             z = abs(u - w) / math.hypot(e, f)
             if z > sigma:
                 parts.append(f"{format_pm(u, e)} against {format_pm(w, f)} at rho0 = {rho0:g} ({z:.1f} \u03c3)")
     if not parts:
-        return f"The finite-size effect: U in the paper's tube (L = 15) agrees with L = {longest:g} at every rho0."
-    return (f"The finite-size effect: the paper's tube (L = 15 cm) is not a long tube: U = " + "; ".join(parts)
-            + f" cm/s (L = 15 against L = {longest:g}, regions of about 1 cm).")
+        return (f"The finite-size effect: U in the paper's tube (L = {paper_l:g}) agrees with L = {longest:g} at "
+                "every rho0.")
+    return (f"The finite-size effect: the paper's tube (L = {paper_l:g} cm) is not a long tube: U = " + "; ".join(parts)
+            + f" cm/s (L = {paper_l:g} against L = {longest:g}, regions of about 1 cm).")
 
 
 def transition(_rows: list[Row], src: dict[str, Any], sigma: float) -> str:
@@ -205,11 +216,13 @@ def load_sources(sources: dict[str, str], root: Path) -> dict[str, Any]:
     return out
 
 
-def sentences(rows: list[Row], src: dict[str, Any], sigma: float,
-              files: dict[str, str] | None = None) -> dict[str, list[str]]:
+def sentences(rows: list[Row], src: dict[str, Any], sigma: float, files: dict[str, str] | None = None,
+              paper: dict[str, Any] | None = None) -> dict[str, list[str]]:
     """Every sentence under its head; a sentence whose output is missing (``files``: its path by
-    name) or lacks a key says so."""
+    name) or lacks a key says so. ``paper``: the paper's numbers (conf/paper.yaml) the sentences
+    compare with, given to each as ``src["paper"]``."""
     files = files or {}
+    src = {**src, "paper": paper or {}}
     out: dict[str, list[str]] = {}
     for head, items in SENTENCES.items():
         out[head] = []
@@ -218,8 +231,10 @@ def sentences(rows: list[Row], src: dict[str, Any], sigma: float,
                 out[head].append(f(rows, src, sigma))
             except NotProduced as exc:
                 out[head].append(f"{topic}: {files.get(str(exc), str(exc))} not produced (run its stage).")
-            except (KeyError, TypeError, ValueError, IndexError) as exc:
+            except (KeyError, TypeError, IndexError) as exc:
                 out[head].append(f"{topic}: the output lacks {exc}.")
+            except ValueError as exc:  # an output its type cannot read (the message names the key)
+                out[head].append(f"{topic}: {exc}.")
     return out
 
 
