@@ -1,10 +1,10 @@
 """The ``kinwave`` command: catalogue queries, trajectory export and benchmarks.
 
-    kinwave catalog search [CONDITION ...] [--columns a,b,c]   runs with parameters and results
+    kinwave catalog search [CONDITION ...] [--columns a,b,c | --all-columns]   a row per registered file
     kinwave catalog list [--stage S] [CONDITION ...]           registered files
     kinwave catalog show ID                                    one entry, its status and run record (each copy's status)
     kinwave catalog verify                                     non-zero exit on a missing, changed or damaged entry
-    kinwave catalog export FILE.csv|.parquet|.json [CONDITION ...] [--columns ...]
+    kinwave catalog export FILE.csv|.parquet|.json|.yaml [CONDITION ...] [--columns ... | --all-columns]
     kinwave export TRAJECTORY.h5 TARGET.h5md [--thickness T]   a copy MDAnalysis opens
     kinwave bench NAME [args...]                               (NAME: interfaces, md)
 
@@ -31,59 +31,22 @@ BENCHES = {
     "interfaces": "kinwave.interfaces.bench",
     "md": "kinwave.md.bench",
 }
-EXPORT_FORMATS = (".csv", ".parquet", ".json")
 
 
 def _columns(text: str | None) -> list[str] | None:
     return None if text is None else [c.strip() for c in text.split(",") if c.strip()]
 
 
-def _default_columns(frame: Any, terms: list[str]) -> list[str]:
-    """What ``search`` prints without ``--columns``: where the run is, and the keys asked about."""
-    keys = [catalog.parse_term(t)[0] for t in terms]
-    wanted = ["stage", "folder", "seed", *[k for k in keys if k not in ("stage", "folder", "seed")], "status"]
-    return [c for c in dict.fromkeys(wanted) if c in frame.columns]
-
-
-def _write_table(frame: Any, path: str) -> None:
-    suffix = Path(path).suffix.lower()
-    if suffix not in EXPORT_FORMATS:
-        raise catalog.CatalogError(f"export file {path}: suffix must be one of {', '.join(EXPORT_FORMATS)}")
-    from kinwave.io import safe_write
-
-    with safe_write.atomic_path(path) as tmp:
-        if suffix == ".csv":
-            frame.to_csv(tmp, index=False)
-        elif suffix == ".parquet":
-            _one_type_per_column(frame).to_parquet(tmp, index=False)
-        else:
-            tmp.write_text(frame.to_json(orient="records", indent=2) + "\n")
-
-
-def _one_type_per_column(frame: Any) -> Any:
-    """Parquet stores one type per column: a column whose values mix types (a result that is a
-    number in one stage and text in another) is written as text, missing values kept missing."""
-    import pandas as pd
-
-    out = frame.copy()
-    for col in out.columns:
-        missing = pd.isna(out[col]).tolist()
-        kinds = {type(v) for v, gone in zip(out[col], missing) if not gone}
-        if len(kinds) > 1:
-            out[col] = [None if gone else str(v) for v, gone in zip(out[col], missing)]
-    return out
-
-
 def _catalog(args: argparse.Namespace) -> int:
-    root = catalog.find_root(args.root)
+    root = catalog.find_root(args.root, advice="pass --root REPOSITORY")
     if args.action == "search":
-        frame = catalog.search(*args.conditions, root=root, columns=_columns(args.columns))
+        frame = catalog.search(*args.conditions, root=root, columns=_columns(args.columns),
+                               all_columns=args.all_columns)
         if frame.empty:
-            print("no run matches", file=sys.stderr)
+            print("no registered file matches", file=sys.stderr)
             return 0
-        shown = frame if args.columns else frame[_default_columns(frame, args.conditions)]
-        print(shown.to_string(index=False))
-        print(f"{len(frame)} rows", file=sys.stderr)
+        print(frame.to_string(index=False))
+        print(f"{len(frame)} files", file=sys.stderr)
         return 0
     if args.action == "list":
         entries = catalog.list_entries(root, stage=args.stage, terms=args.conditions)
@@ -113,9 +76,9 @@ def _catalog(args: argparse.Namespace) -> int:
               f"{len(found.damaged)} damaged catalogue files", file=sys.stderr)
         return 1 if bad or found.damaged else 0
     if args.action == "export":
-        frame = catalog.search(*args.conditions, root=root, columns=_columns(args.columns))
-        _write_table(frame, args.file)
-        print(f"{len(frame)} rows written to {args.file}", file=sys.stderr)
+        n = catalog.export(args.file, *args.conditions, root=root, columns=_columns(args.columns),
+                           all_columns=args.all_columns)
+        print(f"{n} files written to {args.file}", file=sys.stderr)
         return 0
     raise AssertionError(args.action)
 
@@ -132,6 +95,15 @@ def _export(args: argparse.Namespace) -> int:
     return 0
 
 
+def _column_options(parser: argparse.ArgumentParser) -> None:
+    which = parser.add_mutually_exclusive_group()
+    which.add_argument("--columns", help="comma-separated columns (default: stage, the keys of the conditions, "
+                                         "the parameters that differ between the matching runs, path, format, "
+                                         "id, status)")
+    which.add_argument("--all-columns", action="store_true",
+                       help="every column: the whole config, result values, run records")
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="kinwave", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -141,20 +113,20 @@ def _parser() -> argparse.ArgumentParser:
     cat.add_argument("--root", default=None,
                      help="a folder inside the repository (default: the current directory)")
     csub = cat.add_subparsers(dest="action", required=True)
-    search = csub.add_parser("search", help="runs with their parameters and result values, as a table")
+    search = csub.add_parser("search", help="registered files with their runs' parameters and results, a row each")
     search.add_argument("conditions", nargs="*", metavar="CONDITION")
-    search.add_argument("--columns", help="comma-separated columns to print (default: stage, folder, "
-                                          "seed, the keys of the conditions, status)")
+    _column_options(search)
     lst = csub.add_parser("list", help="registered files")
     lst.add_argument("--stage")
     lst.add_argument("conditions", nargs="*", metavar="CONDITION", help="conditions on the config")
     show = csub.add_parser("show", help="one entry, with its status and run record")
     show.add_argument("id")
     csub.add_parser("verify", help="report entries whose file is missing or changed, and damaged catalogue files")
-    exp = csub.add_parser("export", help="the search table to CSV, Parquet or JSON (by the file's suffix)")
+    exp = csub.add_parser("export", help="the search table to CSV, Parquet or JSON, or an intake 2 catalogue "
+                                         "(.yaml), by the file's suffix")
     exp.add_argument("file")
     exp.add_argument("conditions", nargs="*", metavar="CONDITION")
-    exp.add_argument("--columns")
+    _column_options(exp)
 
     traj = sub.add_parser("export", help="copy an H5MD trajectory into a file MDAnalysis opens")
     traj.add_argument("trajectory")
