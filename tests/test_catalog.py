@@ -91,43 +91,88 @@ def test_the_same_run_in_two_folders_writes_the_same_index_bytes(root):
     assert catalog.open(entries[0]["id"], root) == {"v": 1}
 
 
-def test_search_returns_parameters_and_results_with_every_comparison(root):
+def test_search_gives_a_row_per_file_with_every_comparison(root):
     _sweep(root)
-    frame = catalog.search("n0>1000", stage="sw", root=root, columns=["n0", "seed", "slope"])
+    frame = catalog.search("n0>1000", stage="sw", root=root, columns=["n0", "seed", "slope", "path", "format"])
     assert isinstance(frame, pd.DataFrame)
-    # each run has a 2-row CSV: one row per CSV row, the JSON values beside them
-    assert sorted(zip(frame["n0"], frame["seed"], frame["slope"])) == [(2000, 0, 2.0)] * 2 + [(2000, 1, 3.0)] * 2
-    counts = {term: len(catalog.search(term, stage="sw", root=root)) // 2 for term in
+    # a row per registered file (res.json, tab.csv), each with its run's parameters and results
+    assert sorted(zip(frame["seed"], frame["path"], frame["format"], frame["slope"])) == [
+        (0, "data/runs/n0=2000,seed=0/res.json", "json", 2.0), (0, "data/runs/n0=2000,seed=0/tab.csv", "csv", 2.0),
+        (1, "data/runs/n0=2000,seed=1/res.json", "json", 3.0), (1, "data/runs/n0=2000,seed=1/tab.csv", "csv", 3.0)]
+    counts = {term: len(catalog.search(term, stage="sw", root=root)) for term in
               ("n0=500", "n0==500", "n0!=500", "n0<2000", "n0<=2000", "n0>=2000", "seed in 0,1", "seed in [1]",
-               "slope>2.5", "fit.chi2=1.5", "integrator=verlet", "U<0")}
-    assert counts == {"n0=500": 2, "n0==500": 2, "n0!=500": 2, "n0<2000": 2, "n0<=2000": 4, "n0>=2000": 2,
-                      "seed in 0,1": 4, "seed in [1]": 2, "slope>2.5": 1, "fit.chi2=1.5": 4,
-                      "integrator=verlet": 4, "U<0": 2}
-    full = catalog.search(stage="sw", root=root)
+               "slope>2.5", "fit.chi2=1.5", "integrator=verlet", "format=csv", "status=ok")}
+    assert counts == {"n0=500": 4, "n0==500": 4, "n0!=500": 4, "n0<2000": 4, "n0<=2000": 8, "n0>=2000": 4,
+                      "seed in 0,1": 8, "seed in [1]": 4, "slope>2.5": 2, "fit.chi2=1.5": 8,
+                      "integrator=verlet": 8, "format=csv": 4, "status=ok": 8}
+    full = catalog.search(stage="sw", root=root, all_columns=True)
     assert "out_dir" not in full.columns and set(full["status"]) == {"ok"}
     assert set(full["res.seed"]) == {99}   # a result named like a config key gets its file's stem
-    assert set(full["table"]) == {"tab.csv"}
+    assert len(set(full["path"])) == len(full) == 8 and "U" not in full.columns   # a 2-row CSV is a table, not values
+
+
+def test_search_shows_by_default_what_a_user_reads_first(root):
+    _sweep(root)
+    # stage, the parameters that differ between the matching runs, the file with its format, the id
+    assert list(catalog.search(stage="sw", root=root).columns) == ["stage", "seed", "n0", "path", "format", "id",
+                                                                   "status"]
+    # a key asked about is shown though it no longer differs; one constant in every run (integrator) is not
+    assert list(catalog.search("n0=500", stage="sw", root=root).columns) == ["stage", "n0", "seed", "path", "format",
+                                                                             "id", "status"]
+    assert list(catalog.search("n0=500", "seed=0", format="json", root=root).columns) == [
+        "stage", "n0", "seed", "path", "format", "id", "status"]
+    other = safe_write.write_json(root / "data" / "s" / "o.json", {"v": 1})
+    catalog.register(other, stage="other", config={"n0": 1, "k": 7}, seed=0, root=root)
+    # differing is judged within a stage: the one run of 'other' adds no column of its own
+    assert list(catalog.search(root=root).columns) == ["stage", "seed", "n0", "path", "format", "id", "status"]
 
 
 def test_search_names_what_it_cannot_answer(root):
     _sweep(root)
-    with pytest.raises(catalog.CatalogError, match="no run of stage = sw has a key 'nn0'"):
+    with pytest.raises(catalog.CatalogError, match=r"no run of stage = sw has a key 'nn0' \(did you mean 'n0'\?\); "
+                                                   r"keys: fit.chi2, folder, format, id, integrator, n0, path"):
         catalog.search("nn0>1000", stage="sw", root=root)
-    with pytest.raises(catalog.CatalogError, match="no column 'slop'"):
+    with pytest.raises(catalog.CatalogError, match="no column 'slop' in the result \\(did you mean 'slope'"):
         catalog.search(stage="sw", root=root, columns=["slop"])
     with pytest.raises(catalog.CatalogError, match="> needs a number"):
         catalog.search("n0>big", root=root)
     with pytest.raises(catalog.CatalogError, match="cannot read the condition"):
         catalog.search("n0", root=root)
-    assert catalog.search("n0>1", stage="never_ran", root=root, columns=["n0"]).empty   # no run: no row, no error
+    with pytest.raises(catalog.CatalogError, match=r"^no such stage 'nosuch' \(stages: sw\)$"):
+        catalog.search("n0>1", stage="nosuch", root=root)
+    with pytest.raises(catalog.CatalogError, match=r"^no such stage 'nosuch' \(stages: sw\)$"):
+        catalog.search("stage in sw,nosuch", root=root)
+    with pytest.raises(catalog.CatalogError, match="pass columns or all_columns, not both"):
+        catalog.search(root=root, columns=["n0"], all_columns=True)
+    assert catalog.search("n0>5000", stage="sw", root=root).empty   # a known key no run meets: no row, no error
+
+
+def test_a_large_group_of_keys_is_named_by_its_prefix_in_errors(root):
+    out = safe_write.write_json(root / "data" / "s" / "r.json", {"v": 1})
+    paper = {f"q{i:02d}": {"quote": "...", "where": "..."} for i in range(6)}   # 12 keys under paper.
+    catalog.register(out, stage="s", config={"paper": paper, "rho0": 22.5}, root=root)
+    with pytest.raises(catalog.CatalogError, match=r"keys: folder, format, id, path, rho0, seed, sha256, stage, "
+                                                   r"status, v, paper\.\* \(12 keys\)$"):
+        catalog.search("rho=1", root=root)
+
+
+def test_outside_the_repository_the_error_says_how_each_caller_names_a_root(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(catalog.CatalogError, match="pass root=REPOSITORY$") as err:
+        catalog.search("rho0=22.5")
+    assert "--root" not in str(err.value)
+    assert cli_main(["catalog", "search", "rho0=22.5"]) == 2
+    assert capsys.readouterr().err.strip().endswith("pass --root REPOSITORY")
 
 
 def test_search_does_not_serve_values_of_a_changed_file(root):
     _sweep(root)
     res = root / "data" / "runs" / "n0=500,seed=0" / "res.json"
     res.write_text(json.dumps({"slope": 1e9}))
-    frame = catalog.search("n0=500", "seed=0", root=root)
-    assert set(frame["status"]) == {"changed"} and not (frame["slope"] == 1e9).any()
+    frame = catalog.search("n0=500", "seed=0", root=root, all_columns=True)
+    assert dict(zip(frame["format"], frame["status"])) == {"json": "changed", "csv": "ok"}
+    assert not (frame["slope"] == 1e9).any()
+    assert catalog.search("status=changed", root=root)["path"].tolist() == ["data/runs/n0=500,seed=0/res.json"]
 
 
 def test_a_damaged_index_is_named_skipped_and_reported_by_verify(root, capsys):
@@ -168,9 +213,16 @@ def test_verify_finds_the_repository_root_or_refuses(root, tmp_path_factory, mon
 def test_cli_search_prints_the_asked_columns(root, capsys):
     _sweep(root)
     assert cli_main(["catalog", "--root", str(root), "search", "stage=sw", "n0>1000", "seed=1",
-                     "--columns", "n0,seed,slope"]) == 0
+                     "--columns", "n0,seed,slope,format"]) == 0
     lines = capsys.readouterr().out.splitlines()
-    assert lines[0].split() == ["n0", "seed", "slope"] and [ln.split() for ln in lines[1:]] == [["2000", "1", "3.0"]] * 2
+    assert lines[0].split() == ["n0", "seed", "slope", "format"]
+    assert sorted(ln.split() for ln in lines[1:]) == [["2000", "1", "3.0", "csv"], ["2000", "1", "3.0", "json"]]
+    assert cli_main(["catalog", "--root", str(root), "search", "stage=sw", "seed=1"]) == 0
+    assert capsys.readouterr().out.splitlines()[0].split() == ["stage", "seed", "n0", "path", "format", "id", "status"]
+    assert cli_main(["catalog", "--root", str(root), "search", "stage=sw", "--all-columns"]) == 0
+    assert {"integrator", "slope", "fit.chi2", "sha256"} <= set(capsys.readouterr().out.splitlines()[0].split())
+    assert cli_main(["catalog", "--root", str(root), "search", "stage=nosuch"]) == 2
+    assert capsys.readouterr().err == "kinwave: no such stage 'nosuch' (stages: sw)\n"
 
 
 def test_export_by_extension(root, capsys):
@@ -178,14 +230,17 @@ def test_export_by_extension(root, capsys):
     other = safe_write.write_json(root / "data" / "s" / "o.json", {"slope": "not measured"})
     catalog.register(other, stage="other", config={"n0": 1}, seed=0, root=root)   # slope: text, not a number
     for name in ("t.csv", "t.parquet", "t.json"):
-        assert cli_main(["catalog", "--root", str(root), "export", str(root / name), "seed=0"]) == 0
+        assert cli_main(["catalog", "--root", str(root), "export", str(root / name), "seed=0", "--all-columns"]) == 0
     frames = [pd.read_csv(root / "t.csv"), pd.read_parquet(root / "t.parquet"),
               pd.DataFrame(json.loads((root / "t.json").read_text()))]
-    for frame in frames:
+    for frame in frames:   # a row per file: res.json and tab.csv of two runs, o.json
         assert sorted(frame["n0"]) == [1, 500, 500, 2000, 2000] and set(frame["seed"]) == {0}
         assert sorted(map(str, frame["slope"])) == ["0.5", "0.5", "2.0", "2.0", "not measured"]
+    assert catalog.export(root / "d.csv", "seed=0", root=root) == 5   # the default columns, as search shows them
+    assert list(pd.read_csv(root / "d.csv").columns) == list(catalog.search("seed=0", root=root).columns)
     assert cli_main(["catalog", "--root", str(root), "export", str(root / "t.xlsx")]) == 2
-    assert "suffix must be one of .csv, .parquet, .json" in capsys.readouterr().err
+    assert "suffix must be one of .csv, .parquet, .json, .yaml, .yml" in capsys.readouterr().err
+    assert not (root / "t.xlsx").exists()
 
 
 def test_show_joins_the_untracked_run_record(root, capsys):
@@ -198,7 +253,7 @@ def test_show_joins_the_untracked_run_record(root, capsys):
     assert cli_main(["catalog", "--root", str(root), "show", entries[0]["id"]]) == 0
     shown = json.loads(capsys.readouterr().out)
     assert shown["status"] == "ok" and shown["run"]["wall_s"] == 1.25 and "commit" in shown["run"]["git"]
-    frame = catalog.search(root=root)
+    frame = catalog.search(root=root, all_columns=True)
     assert frame["run.wall_s"].tolist() == [1.25] and frame["run.march.seconds"].tolist() == [0.5]
     # a run record of an older format (outputs as bare paths) is skipped, never a damaged entry
     (root / ".kinwave" / "runs" / "old.json").write_text(json.dumps({"stage": "s", "outputs": ["data/s/r.json"]}))
@@ -211,7 +266,7 @@ def test_show_joins_the_untracked_run_record(root, capsys):
     (root / ".kinwave" / "runs" / "old.json").unlink()
     assert cli_main(["catalog", "--root", str(root), "verify"]) == 0
     assert "skipped" not in capsys.readouterr().err
-    assert catalog.search(root=root)["run.wall_s"].tolist() == [1.25]
+    assert catalog.search(root=root, all_columns=True)["run.wall_s"].tolist() == [1.25]
 
 
 def test_changed_and_missing_files_are_not_served(root):
