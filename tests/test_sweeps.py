@@ -100,15 +100,15 @@ def test_submitit_local_sweep_runs_each_job_as_its_own_submitit_job(tmp_path):
     root = copy_project(tmp_path)
     run_sweep(root, "local_jobs")
     check_one_registered_output_per_job(root)
-    # the whole sweep exports to one table, a row per job with its parameters and results
+    # the whole sweep exports to one table, a row per registered file with its job's parameters
     entries = catalog.list_entries(root, stage=STAGE)
     for name in ("sweep.csv", "sweep.parquet", "sweep.json"):
         assert cli_main(["catalog", "--root", str(root), "export", str(tmp_path / name), f"stage={STAGE}"]) == 0
     frames = [pd.read_csv(tmp_path / "sweep.csv"), pd.read_parquet(tmp_path / "sweep.parquet"),
               pd.read_json(tmp_path / "sweep.json")]
     for frame in frames:
-        assert sorted(" ".join(frame["ids"]).split()) == sorted(e["id"] for e in entries)
-        assert sorted(zip(frame["n0"], frame["seed"])) == sorted((j["n0"], j["seed"]) for j in jobs())
+        assert sorted(frame["id"]) == sorted(e["id"] for e in entries)
+        assert sorted(set(zip(frame["n0"], frame["seed"]))) == sorted((j["n0"], j["seed"]) for j in jobs())
     # each Hydra job went through submitit: a job folder with its pickled result, one per job
     results = sorted((root / ".hydra_runs" / STAGE).glob("multirun-*/.submitit/*/*_result.pkl"))
     assert len(results) == len(jobs())

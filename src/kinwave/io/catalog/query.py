@@ -49,7 +49,7 @@ class Matches:
                 raise CatalogError(f"no column {', '.join(map(repr, missing))} in the result"
                                    f"{_close(missing[0], self.known)}; columns: {key_list(self.known)}")
             return chosen
-        differ = [c for c in self.frame.columns if c in self.parameters and _differs(self.frame, c)]
+        differ = _differing(self.frame, [c for c in self.frame.columns if c in self.parameters])
         wanted = ["stage", *(k for k in self.asked if k not in FILE_COLUMNS), *differ, *FILE_COLUMNS]
         return [c for c in dict.fromkeys(wanted) if c in self.frame.columns]
 
@@ -161,9 +161,12 @@ def _keep(frame: Any, conditions: list[tuple[str, str, Any]]) -> Any:
     return frame
 
 
-def _differs(frame: Any, column: str) -> bool:
-    """Whether ``column`` takes more than one value among the rows of one stage."""
-    return any(group[column].nunique(dropna=False) > 1 for _, group in frame.groupby("stage"))
+def _differing(frame: Any, columns: list[str]) -> list[str]:
+    """Those of ``columns`` that take more than one value among the rows of one stage."""
+    if frame.empty or not columns:
+        return []
+    counts = frame.groupby("stage")[columns].nunique(dropna=False).max()
+    return [c for c in columns if counts[c] > 1]
 
 
 def _close(key: str, known: set[str]) -> str:
