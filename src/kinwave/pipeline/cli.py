@@ -21,7 +21,6 @@ import json
 import os
 import sys
 import warnings
-from pathlib import Path
 from typing import Any
 
 from kinwave.io import catalog
