@@ -15,8 +15,6 @@ same bytes.
 
 from __future__ import annotations
 
-import contextlib
-import fcntl
 import hashlib
 import json
 import os
@@ -25,7 +23,7 @@ from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
-from kinwave.io import provenance, safe_write
+from kinwave.io import kinwave_dir, provenance, safe_write
 from kinwave.io.catalog.errors import CatalogError, CatalogWarning
 from kinwave.io.catalog.schema import schema_of
 from kinwave.io.provenance import sha256_of
@@ -33,7 +31,6 @@ from kinwave.io.provenance import sha256_of
 INDEX_SUFFIX = ".catalog.json"
 FORMAT = 1
 SCAN_DIRS = ("data", "paper_figures")
-_LOCKS = Path(".kinwave") / "locks"
 PYTHON_ROOT_ADVICE = "pass root=REPOSITORY"
 
 
@@ -58,18 +55,6 @@ def root_of(root: str | os.PathLike[str] | None) -> Path:
 def _entry_id(stage: str, name: str, digest: str) -> str:
     """12 hex digits naming a file's content as a stage's output: the same in any folder."""
     return hashlib.sha256(f"{stage}\0{name}\0{digest}".encode()).hexdigest()[:12]
-
-
-@contextlib.contextmanager
-def _index_lock(index: Path, root: Path) -> Iterator[None]:
-    """Serialise read-modify-write of one index (kept under ``.kinwave/locks``, not in the folder,
-    which DVC may track)."""
-    key = hashlib.sha256(str(index.resolve()).encode()).hexdigest()[:16]
-    lock = root / _LOCKS / f"index-{key}.lock"
-    lock.parent.mkdir(parents=True, exist_ok=True)
-    with lock.open("a") as fh:
-        fcntl.flock(fh, fcntl.LOCK_EX)
-        yield
 
 
 def register(path: str | os.PathLike[str], *, stage: str, config: dict[str, Any], seed: int | None = None,
@@ -99,7 +84,7 @@ def register_run(paths: Iterable[str | os.PathLike[str]], *, stage: str, config:
     entries = []
     for folder, outputs in by_folder.items():
         index = folder / f"{stage}{INDEX_SUFFIX}"
-        with _index_lock(index, root_p):
+        with kinwave_dir.index_lock(index, root_p):
             runs = _merge(_read_runs(index, stage), rec, outputs)
             safe_write.write_json(index, {"catalog": FORMAT, "stage": stage, "runs": runs})
         run = next(r for r in runs if _same_run(r, rec))

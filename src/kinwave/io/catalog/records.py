@@ -1,42 +1,34 @@
 """Reading the stage wrapper's untracked run records (``.kinwave/runs/``): the time, host, commit,
 wall time and measured values of a run, which the catalogue joins to the entries it made by each
-output's path and SHA-256. The only module of the catalogue that knows the record format."""
+output's path and SHA-256, through the record format's owner, kinwave.io.kinwave_dir."""
 
 from __future__ import annotations
 
-import json
 import warnings
 from pathlib import Path
 from typing import Any
 
+from kinwave.io import kinwave_dir
 from kinwave.io.catalog.errors import CatalogWarning
 from kinwave.io.catalog.index import relative
 from kinwave.io.catalog.terms import flatten
-
-RUN_RECORDS = Path(".kinwave") / "runs"
-
 
 def run_records(root: Path) -> dict[tuple[str, str], dict[str, Any]]:
     """``(path, sha256) -> run record`` from the untracked records of the stage wrapper. A record
     that cannot be read (e.g. one of an older format) is skipped with a warning: it only ever adds
     the time, host and commit of a run, so it never makes an entry damaged."""
+
+    def skipped(path: Path, exc: kinwave_dir.RunRecordError) -> None:
+        warnings.warn(f"skipped run record {relative(path, root)}: not readable ({exc})",
+                      CatalogWarning, stacklevel=5)
+
     found: dict[tuple[str, str], dict[str, Any]] = {}
-    base = root / RUN_RECORDS
-    if not base.is_dir():
-        return found
-    for path in sorted(base.rglob("*.json")):
-        try:
-            rec = json.loads(path.read_text())
-            if isinstance(rec, dict) and rec.get("multirun"):
-                continue  # a whole sweep's wall time (kinwave.pipeline.multirun_record): its jobs have their own
-            outputs = rec["outputs"]
-            pairs = [(str(o["path"]), str(o["sha256"])) for o in outputs]
-        except (OSError, ValueError, KeyError, TypeError) as exc:
-            warnings.warn(f"skipped run record {relative(path, root)}: not readable ({type(exc).__name__}: {exc})",
-                          CatalogWarning, stacklevel=3)
-            continue
-        facts = {k: v for k, v in rec.items() if k != "outputs"}
-        for pair in pairs:
+    for _, rec in kinwave_dir.read_all(root / kinwave_dir.RUNS, skipped):
+        if rec.multirun:
+            continue  # a whole sweep's wall time (kinwave.pipeline.multirun_record): its jobs have their own
+        facts = rec.shown()
+        for o in rec.outputs:
+            pair = (o["path"], o["sha256"])
             if pair not in found or facts.get("finished", "") >= found[pair].get("finished", ""):
                 found[pair] = facts
     return found
