@@ -83,8 +83,6 @@ stages:
       - conf/md_sweep.yaml:
           - duration
       - conf/sweep.yaml:
-          - rho0
-          - seeds
     outs:
       - data/md/sweep
   bin_fields:
@@ -145,6 +143,12 @@ stages:
           - extremum
           - blocking_check
       - conf/analysis/steady.yaml:
+      - conf/paper.yaml:
+          - waves.U_zero_rho.value
+    metrics:
+      - paper_figures/metrics/flux_density.json:
+          cache: false
+          persist: true
     outs:
       - paper_figures/flux_density.json:
           cache: false
@@ -156,6 +160,9 @@ stages:
           cache: false
           persist: true
       - paper_figures/fig2_flux_density.pdf:
+          cache: false
+          persist: true
+      - paper_figures/metrics/flux_density.catalog.json:
           cache: false
           persist: true
   wave_velocity:
@@ -188,8 +195,6 @@ stages:
       - conf/analysis/steady.yaml:
       - conf/analysis/waves.yaml:
       - conf/sweep.yaml:
-          - rho0
-          - seeds
     outs:
       - data/wave_velocity
   wave_velocity_table:
@@ -214,7 +219,12 @@ stages:
       - conf/wave_velocity_table.yaml:
           - slope
       - conf/verdict.yaml:
-          - agreement_sigma
+      - conf/paper.yaml:
+          - waves.wave_velocity.value
+    metrics:
+      - paper_figures/metrics/wave_velocity_table.json:
+          cache: false
+          persist: true
     outs:
       - paper_figures/wave_velocity.csv:
           cache: false
@@ -238,6 +248,9 @@ stages:
           cache: false
           persist: true
       - paper_figures/dispersion.png:
+          cache: false
+          persist: true
+      - paper_figures/metrics/wave_velocity_table.catalog.json:
           cache: false
           persist: true
   wave_sensitivity:
@@ -275,7 +288,6 @@ stages:
           - slope
           - scale
       - conf/verdict.yaml:
-          - agreement_sigma
       - conf/md_run.yaml:
           - sample_interval
           - dt
@@ -287,6 +299,12 @@ stages:
       - conf/analysis/fields.yaml:
       - conf/analysis/steady.yaml:
       - conf/analysis/waves.yaml:
+      - conf/paper.yaml:
+          - waves.wave_velocity.value
+    metrics:
+      - paper_figures/metrics/wave_sensitivity.json:
+          cache: false
+          persist: true
     outs:
       - paper_figures/wave_sensitivity.json:
           cache: false
@@ -298,6 +316,9 @@ stages:
           cache: false
           persist: true
       - paper_figures/wave_sensitivity.png:
+          cache: false
+          persist: true
+      - paper_figures/metrics/wave_sensitivity.catalog.json:
           cache: false
           persist: true
   scale_hypotheses:
@@ -372,6 +393,10 @@ stages:
           - grains
           - init
           - engine
+    metrics:
+      - paper_figures/metrics/md_speed_vs_error.json:
+          cache: false
+          persist: true
     outs:
       - paper_figures/md_speed_vs_error.json:
           cache: false
@@ -380,6 +405,9 @@ stages:
           cache: false
           persist: true
       - paper_figures/md_speed_vs_error.png:
+          cache: false
+          persist: true
+      - paper_figures/metrics/md_speed_vs_error.catalog.json:
           cache: false
           persist: true
   bagnold:
@@ -408,6 +436,13 @@ stages:
           - sensitivity
           - stability
           - solver
+      - conf/paper.yaml:
+          - waves.U_zero_rho.value
+          - waves.wave_velocity.value
+    metrics:
+      - paper_figures/metrics/bagnold.json:
+          cache: false
+          persist: true
     outs:
       - paper_figures/bagnold.json:
           cache: false
@@ -431,6 +466,9 @@ stages:
           cache: false
           persist: true
       - paper_figures/bagnold_solver_speed_vs_error.png:
+          cache: false
+          persist: true
+      - paper_figures/metrics/bagnold.catalog.json:
           cache: false
           persist: true
   interfaces:
@@ -463,6 +501,14 @@ stages:
           - late
           - count
           - march
+      - conf/paper.yaml:
+          - interfaces.m0_over_w.value
+          - interfaces.m_late_over_w.value
+          - interfaces.fig3_remaining.value
+    metrics:
+      - paper_figures/metrics/interfaces.json:
+          cache: false
+          persist: true
     outs:
       - data/interfaces
       - paper_figures/fig3_interfaces.png:
@@ -484,6 +530,9 @@ stages:
           cache: false
           persist: true
       - paper_figures/fig4_contrast.pdf:
+          cache: false
+          persist: true
+      - paper_figures/metrics/interfaces.catalog.json:
           cache: false
           persist: true
   # Does Eq. (3), U = dj/drho, hold in the MD, and at what scale? The matrix L x Delta x rho0 on a
@@ -524,7 +573,8 @@ stages:
           - slope
           - collapse
       - conf/verdict.yaml:
-          - agreement_sigma
+      - conf/paper.yaml:
+          - waves.wave_velocity.value
     outs:
       - data/kinetic_limit
       - paper_figures/kinetic_limit.csv:
@@ -577,7 +627,13 @@ stages:
           - fit
           - measure
       - conf/verdict.yaml:
-          - agreement_sigma
+      - conf/paper.yaml:
+          - waves.U_zero_rho.value
+          - waves.wave_velocity.value
+    metrics:
+      - paper_figures/metrics/eq3_across_runs.json:
+          cache: false
+          persist: true
     outs:
       - data/eq3_across_runs
       - paper_figures/eq3_across_runs.json:
@@ -593,6 +649,9 @@ stages:
           cache: false
           persist: true
       - paper_figures/eq3_across_runs.catalog.json:
+          cache: false
+          persist: true
+      - paper_figures/metrics/eq3_across_runs.catalog.json:
           cache: false
           persist: true
   report:
@@ -639,7 +698,12 @@ stages:
       - paper_figures/scale_hypotheses.catalog.json
     params:
       - conf/verdict.yaml:
-          - agreement_sigma
+      - conf/paper.yaml:
+          - waves.U_zero_rho.value
+          - waves.wave_velocity.value
+          - interfaces.m0_over_w.value
+          - interfaces.m_late_over_w.value
+          - interfaces.fig3_remaining.value
     outs:
       - paper_figures/REPORT.md:
           cache: false
@@ -674,22 +738,16 @@ stages:
       - paper_figures/md_speed_vs_error.json
       - data/interfaces/interfaces.h5
       - conf/paper.yaml
-    metrics:
+    outs:
       - paper_figures/metrics.json:
           cache: false
           persist: true
-    outs:
       - paper_figures/metrics.catalog.json:
           cache: false
           persist: true
       - paper_figures/plots:
           cache: false
           persist: true
-
-# The wall time of each stage's last run (scripts/stage_times.py, from the stage wrapper's run
-# records): neither git nor DVC track it, it differs from machine to machine.
-metrics:
-  - .kinwave/stage_times.json
 
 plots:
   - Fig. 2, j(rho) with the parabola of Eq. (7):

@@ -8,8 +8,9 @@ Hydra multirun (the sweep stages) leaves one more for the whole sweep
 (kinwave.pipeline.multirun_record). This script matches each stage of dvc.lock (the commands of
 the last `dvc repro`) to the record whose arguments are that command's, and writes
 
-- ``.kinwave/stage_times.json``: ``{stage: seconds, ..., "total_s": sum}``, flat numbers, shown by
-  `dvc metrics show` (a top-level ``metrics:`` entry of dvc.yaml);
+- ``.kinwave/stage_times.json``: ``{stage: seconds, ..., "total_s": sum}``, flat numbers
+  (``dvc metrics show .kinwave/stage_times.json`` shows them; dvc.yaml does not declare them a
+  metric: a clone has no such file before its first run, and provenance that varies is no result);
 - ``.kinwave/stage_times.md``: the same as a table, with when each time was measured.
 
 Neither git nor DVC tracks them: times differ from run to run and machine to machine. A stage DVC

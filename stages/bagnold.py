@@ -18,6 +18,7 @@ from kinwave.pipeline.stage_wrapper import Outputs, stage
 @stage("bagnold")
 def main(cfg: DictConfig, out: Outputs) -> None:
     from kinwave.continuum import study
+    from kinwave.pipeline import stage_metrics
     from kinwave.render import continuum_figures as cf
     from kinwave.render.continuum_tables import markdown_tables
 
@@ -29,6 +30,7 @@ def main(cfg: DictConfig, out: Outputs) -> None:
     out.figure(figs / "bagnold_solver_speed_vs_error.png", cf.solver_figure(**f["solver"]))
     out.figure(figs / "bagnold_flux_fit.png", cf.flux_fit_figure(**f["flux_fit"]))
     out.json(figs / "bagnold.json", res.report)
+    stage_metrics.write(out, figs, "bagnold", res.report)
     out.text(figs / "bagnold_tables.md", markdown_tables(res.report))
 
 

@@ -12,6 +12,7 @@ from kinwave.pipeline.stage_wrapper import Outputs, stage
 
 @stage("eq3_across_runs")
 def main(cfg: DictConfig, out: Outputs) -> None:
+    from kinwave.pipeline import stage_metrics
     from kinwave.render import eq3_figures
     from kinwave.studies import eq3_across_runs as study
 
@@ -33,6 +34,7 @@ def main(cfg: DictConfig, out: Outputs) -> None:
     figs, data = Path(cfg.figures_dir), Path(cfg.out_dir)
     out.json(data / "runs.json", {"runs": runs})
     out.json(figs / "eq3_across_runs.json", result)
+    stage_metrics.write(out, figs, "eq3_across_runs", result)
     out.text(figs / "eq3_across_runs.csv", eq3_figures.table_csv(result["rows"]))
     out.text(figs / "eq3_across_runs.md", eq3_figures.markdown(result))
     out.figure(figs / "eq3_across_runs.png", eq3_figures.figure(result))

@@ -21,6 +21,7 @@ from kinwave.pipeline.stage_wrapper import Outputs, provenance_record, stage
 @stage("interfaces")
 def main(cfg: DictConfig, out: Outputs) -> None:
     from kinwave.interfaces import cost, ensemble
+    from kinwave.pipeline import stage_metrics
     from kinwave.render import interfaces_figures
 
     conf = OmegaConf.to_container(cfg, resolve=True)
@@ -36,6 +37,7 @@ def main(cfg: DictConfig, out: Outputs) -> None:
     out.figure(figs / "interfaces_speed_vs_error.png", interfaces_figures.speed_vs_error(
         res.marching, cost=steps, cost_label="fixed time steps over the run (cost per step ~ interfaces left)"))
     out.json(figs / "interfaces.json", res.summary)
+    stage_metrics.write(out, figs, "interfaces", res.summary)
     out.json(cfg.timings_file, res.timings)
     out.figure(Path(cfg.timings_file).with_name("interfaces_speed_vs_error_measured.png"),
                interfaces_figures.speed_vs_error(

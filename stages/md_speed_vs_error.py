@@ -17,6 +17,7 @@ from kinwave.pipeline.stage_wrapper import Outputs, stage
 @stage("md_speed_vs_error")
 def main(cfg: DictConfig, out: Outputs) -> None:
     from kinwave.md.scene import Scene
+    from kinwave.pipeline import stage_metrics
     from kinwave.render import accuracy_figures
     from kinwave.studies import md_speed_vs_error
 
@@ -25,6 +26,7 @@ def main(cfg: DictConfig, out: Outputs) -> None:
                                               integrator=sc.integrator, conf=OmegaConf.to_container(cfg, resolve=True))
     figs = Path(cfg.figures_dir)
     out.json(figs / "md_speed_vs_error.json", result)
+    stage_metrics.write(out, figs, "md_speed_vs_error", result)
     out.figure(figs / "md_speed_vs_error.png", accuracy_figures.pareto(
         result, cost=result["cost"]["settings"], cost_label=f"cost: {result['cost']['unit']} (step_cost / dt)"))
     out.json(cfg.timings_file, timings)

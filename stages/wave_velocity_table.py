@@ -12,6 +12,7 @@ from kinwave.pipeline.stage_wrapper import Outputs, stage
 @stage("wave_velocity_table")
 def main(cfg: DictConfig, out: Outputs) -> None:
     from kinwave.analysis import pooling
+    from kinwave.pipeline import stage_metrics
     from kinwave.render import md_figures, md_tables
 
     t = pooling.wave_table(pooling.load_runs(cfg.runs_glob), json.loads(Path(cfg.flux_density).read_text()),
@@ -22,6 +23,8 @@ def main(cfg: DictConfig, out: Outputs) -> None:
                                                                 n_sigma=cfg.verdict.agreement_sigma))
     out.figure(figs / "wave_velocity.png", md_figures.wave_velocity(t.frame.to_dict("records"), t.slope_curve))
     out.json(figs / "flux_collapse.json", t.collapse)
+    stage_metrics.write(out, figs, "wave_velocity_table",
+                        {"rows": stage_metrics.keyed(t.frame.to_dict("records"), "rho0"), "collapse": t.collapse})
     out.figure(figs / "flux_collapse.png", md_figures.flux_collapse(t.own_curves, min_samples=cfg.slope.min_samples))
     out.text(figs / "dispersion.csv", t.dispersion_frame.to_csv(index=False))
     out.figure(figs / "dispersion.png", md_figures.dispersion(t.dispersion, length=t.length))
