@@ -15,11 +15,13 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 VENV_BIN = Path(sys.executable).parent
+ROOT = Path(__file__).resolve().parents[1]
 
 # The stage script: reads its parameters from the command line (as the project's Hydra stages do:
 # `rho0=${sweep.rho0}` in dvc.yaml), writes a dataset into `out`, and logs that it ran, with the
@@ -194,3 +196,15 @@ def make_hydra_repo(path: Path, env: dict[str, str]) -> Path:
     (path / "dvc.yaml").write_text(HYDRA_DVC_YAML)
     (path / ".gitignore").write_text(".hydra_runs/\n")
     return commit_new_repo(path, env)
+
+
+def project_copy(dest: Path, env: dict[str, str]) -> Path:
+    """The pipeline's tracked files a stage of tracked inputs needs, committed in a new git + DVC repo
+    (the stages import kinwave from this checkout's editable install, not from the copy's src/)."""
+    dest.mkdir()
+    for name in ("dvc.yaml", "dvc.lock", ".dvcignore"):
+        shutil.copy2(ROOT / name, dest / name)
+    for name in ("conf", "stages", "src", "paper_figures"):
+        shutil.copytree(ROOT / name, dest / name, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+    (dest / ".gitignore").write_text(".hydra_runs/\n.kinwave/\ndata/\n")
+    return commit_new_repo(dest, env)

@@ -13,13 +13,12 @@ from __future__ import annotations
 
 import hashlib
 import json
-import shutil
 import subprocess
 from pathlib import Path
 
 import pytest
 import yaml
-from dvc_repo import commit_new_repo, repo_env, sh
+from dvc_repo import project_copy, repo_env, sh
 from omegaconf import OmegaConf
 
 from kinwave.pipeline import stage_wrapper
@@ -64,17 +63,6 @@ def _digests(folder: Path) -> dict[str, str]:
             for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
-def _project_copy(dest: Path, env: dict[str, str]) -> Path:
-    """The pipeline's tracked files a stage of tracked inputs needs, committed in a new git + DVC repo."""
-    dest.mkdir()
-    for name in ("dvc.yaml", "dvc.lock", ".dvcignore"):
-        shutil.copy2(ROOT / name, dest / name)
-    for name in ("conf", "stages", "src", "paper_figures"):
-        shutil.copytree(ROOT / name, dest / name, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
-    (dest / ".gitignore").write_text(".hydra_runs/\n.kinwave/\ndata/\n")
-    return commit_new_repo(dest, env)
-
-
 def _fails(args: list[str], cwd: Path, env: dict[str, str]) -> str:
     proc = subprocess.run(args, cwd=cwd, env=env, capture_output=True, text=True, timeout=300)
     assert proc.returncode != 0, f"{' '.join(args)} succeeded:\n{proc.stdout}\n{proc.stderr}"
@@ -89,7 +77,7 @@ def _lock_outs(repo: Path, stage: str) -> dict[str, str]:
 @pytest.mark.slow
 def test_failing_stage_under_dvc_repro_and_exp_run_keeps_every_committed_file(tmp_path):
     env = repo_env(tmp_path)
-    repo = _project_copy(tmp_path / "repo", env)
+    repo = project_copy(tmp_path / "repo", env)
     figures = repo / "paper_figures"
     committed, committed_lock = _digests(figures), _lock_outs(repo, "report")
     assert all(name in committed for name in REPORT_FILES)

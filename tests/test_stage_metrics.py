@@ -10,11 +10,11 @@ import math
 import pandas as pd
 import pytest
 import yaml
+from dvc_pipeline import ROOT, load_stages, stage_script
+from omegaconf import OmegaConf
 
 from kinwave.pipeline import stage_metrics
 from kinwave.pipeline.stage_wrapper import run_stage
-
-from dvc_pipeline import ROOT, load_stages, stage_script
 
 STAGES = load_stages()
 FIGS = ROOT / "paper_figures"
@@ -85,7 +85,6 @@ def test_write_goes_through_the_stage_outputs(tmp_path, monkeypatch):
             stage_metrics.write(out, "figs", "toy", {"a": {"b": 2.5}})
             assert not (tmp_path / "figs" / "metrics" / "toy.json").exists()  # only after success
 
-        from omegaconf import OmegaConf
         run_stage("toy", fn, OmegaConf.create({"seed": 0}))
     finally:
         del stage_metrics.HEADLINES["toy"]

@@ -25,33 +25,26 @@ FOLDER = "metrics"
 # (a measured value and its error, the paper's reference where the summary holds it), not every leaf.
 HEADLINES: dict[str, tuple[str, ...]] = {
     "flux_density": (
-        "extremum_rho", "extremum_rho_err", "extremum_rho_curve", "extremum_rho_curve_err",
-        "fit_long/R", "fit_long/R_err", "fit_long/J0", "fit_long/J0_err", "fit_long/chi2_dof",
-        "fit_paper_window/extremum_rho", "fit_paper_window/extremum_rho_err",
+        "extremum_rho", "extremum_rho_err", "extremum_rho_curve", "fit_long/R", "fit_long/J0",
+        "fit_paper_window/extremum_rho",
     ),
-    "wave_velocity_table": (
-        "rows/*/U", "rows/*/U_err", "rows/*/z_paper", "collapse/chi2_dof", "collapse/max_relative_spread",
-    ),
+    "wave_velocity_table": ("rows/*/U", "rows/*/z_paper", "collapse/chi2_dof"),
     "wave_sensitivity": (
-        "paper_scale/baseline/fit/s", "paper_scale/baseline/fit/s_err_scaled",
-        "paper_scale/baseline/zero", "paper_scale/baseline/zero_err", "paper_scale/baseline/zero_z",
+        "paper_scale/baseline/fit/s", "paper_scale/baseline/zero", "paper_scale/baseline/zero_err",
+        "paper_scale/baseline/zero_z",
     ),
     "md_speed_vs_error": (
         "stability/verlet/largest_stable_dt", "stability/gear5/largest_stable_dt",
-        "divergence/rate_per_s", "recommendation/paper_scene/dt",
-        "recommendation/paper_scene/worst_bias_over_stat",
+        "recommendation/paper_scene/dt", "recommendation/paper_scene/worst_bias_over_stat",
     ),
     "bagnold": (
-        "fit/p_max_free/prefactor", "fit/p_max_free/prefactor_err", "fit/p_max_free/p_max",
-        "fit/p_max_free/p_max_err", "fit/p_max_free/chi2_dof", "U_zero/p_max_free/rho_zero",
+        "fit/p_max_free/prefactor", "fit/p_max_free/p_max", "fit/p_max_free/chi2_dof",
+        "U_zero/p_max_free/rho_zero",
     ),
-    "interfaces": (
-        "m0", "m0_sem", "m0_theory", "m_late_over_w", "m_late_over_w_sem", "slope", "slope_sem",
-        "slope_theory", "n_at_0486/mean", "n_at_0486/sem",
-    ),
+    "interfaces": ("m0", "m0_sem", "m_late_over_w", "slope", "slope_sem", "n_at_0486/mean"),
     "eq3_across_runs": (
-        "U_zero/value", "U_zero/error", "dJ_zero/value", "dJ_zero/error", "zero_difference/value",
-        "zero_difference/error", "transition/rho0_low", "transition/rho0_high", "n_holds", "n_rows",
+        "U_zero/value", "U_zero/error", "dJ_zero/value", "zero_difference/value", "transition/rho0_low",
+        "transition/rho0_high",
     ),
 }
 
