@@ -72,9 +72,17 @@ def page(packages: Path) -> str:
         if found != version:
             raise ValueError(f"{folder}: version {found}, expected {version}")
         parts.append(script(name, version, (folder / build).read_text(encoding="utf8")))
-        licenses.append(f"{name}@{version}:\n" + (folder / "LICENSE").read_text(encoding="utf8").replace("--", "- -"))
+        notice, _, terms = (folder / "LICENSE").read_text(encoding="utf8").partition("\n\n")
+        licenses.append((f"{name}@{version}: {notice.strip()}", terms.strip().replace("--", "- -")))
     versions = ", ".join(f"{name}@{version}" for name, version, _ in LIBRARIES)
-    return PAGE.format(versions=versions, licenses="\n".join(licenses), scripts="\n".join(parts))
+    return PAGE.format(versions=versions, licenses=license_text(licenses), scripts="\n".join(parts))
+
+
+def license_text(licenses: list[tuple[str, str]]) -> str:
+    """Each library's copyright notice, then the terms: once when all three are the same BSD terms."""
+    if len({terms for _, terms in licenses}) == 1:
+        return "\n".join(notice for notice, _ in licenses) + "\n\n" + licenses[0][1]
+    return "\n\n".join(f"{notice}\n\n{terms}" for notice, terms in licenses)
 
 
 def main() -> None:
