@@ -575,6 +575,10 @@ stages:
       - conf/verdict.yaml:
       - conf/paper.yaml:
           - waves.wave_velocity.value
+    metrics:
+      - paper_figures/metrics/kinetic_limit.json:
+          cache: false
+          persist: true
     outs:
       - data/kinetic_limit
       - paper_figures/kinetic_limit.csv:
@@ -590,6 +594,9 @@ stages:
           cache: false
           persist: true
       - paper_figures/kinetic_limit.catalog.json:
+          cache: false
+          persist: true
+      - paper_figures/metrics/kinetic_limit.catalog.json:
           cache: false
           persist: true
   # Eq. (3) across runs: U(rho0) against dJ/drho0 of the flux of homogeneous states J = rho0 vbar on

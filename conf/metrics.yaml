@@ -1,5 +1,6 @@
-# Stage `metrics`: the replication report's numbers as one flat file for `dvc metrics` (and
-# `dvc exp show`), and the small tables behind `dvc plots` (dvc.yaml, `plots:`). It reads the other
+# Stage `metrics`: the replication report's numbers as one flat file (`dvc metrics show
+# paper_figures/metrics.json`; each stage declares its own headline metrics, so dvc.yaml declares
+# this one an output), and the small tables behind `dvc plots` (dvc.yaml, `plots:`). It reads the other
 # stages' outputs and computes nothing new but the analytic curve of Fig. 4 at the ensemble's times.
 defaults:
   - base/hydra

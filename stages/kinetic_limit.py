@@ -14,6 +14,7 @@ from kinwave.pipeline.stage_wrapper import Outputs, stage
 def main(cfg: DictConfig, out: Outputs) -> None:
     import pandas as pd
 
+    from kinwave.pipeline import stage_metrics
     from kinwave.render import kinetic_limit_figures
     from kinwave.studies import hydrodynamic_limit, shape_vs_scale
 
@@ -32,6 +33,7 @@ def main(cfg: DictConfig, out: Outputs) -> None:
     result["conclusions"] = hydrodynamic_limit.conclusions(result)
     figs, data = Path(cfg.figures_dir), Path(cfg.out_dir)
     out.json(data / "kinetic_limit.json", result)
+    stage_metrics.write(out, figs, "kinetic_limit", result)
     out.text(figs / "kinetic_limit.csv", kinetic_limit_figures.table_csv(result["rows"]))
     out.text(figs / "kinetic_limit.md", kinetic_limit_figures.markdown(result))
     out.figure(figs / "kinetic_limit.png", kinetic_limit_figures.figure(result))

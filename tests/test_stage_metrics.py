@@ -26,6 +26,11 @@ def _committed_summary(stage: str):
         rows = pd.read_csv(FIGS / "wave_velocity.csv").to_dict("records")
         return {"rows": stage_metrics.keyed(rows, "rho0"),
                 "collapse": json.loads((FIGS / "flux_collapse.json").read_text())}
+    if stage == "kinetic_limit":  # its summary is DVC data (`dvc checkout` brings it)
+        data = ROOT / "data" / "kinetic_limit" / "kinetic_limit.json"
+        if not data.is_file():
+            pytest.skip(f"{data.relative_to(ROOT)} is not checked out")
+        return json.loads(data.read_text())
     return json.loads((FIGS / f"{stage}.json").read_text())
 
 

@@ -42,6 +42,7 @@ HEADLINES: dict[str, tuple[str, ...]] = {
         "U_zero/p_max_free/rho_zero",
     ),
     "interfaces": ("m0", "m0_sem", "m_late_over_w", "slope", "slope_sem", "n_at_0486/mean"),
+    "kinetic_limit": ("verdict/agreement/*/median_abs_z",),   # median |U - dj/drho| / error per estimator
     "eq3_across_runs": (
         "U_zero/value", "U_zero/error", "dJ_zero/value", "zero_difference/value", "transition/rho0_low",
         "transition/rho0_high",
