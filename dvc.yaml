@@ -83,8 +83,6 @@ stages:
       - conf/md_sweep.yaml:
           - duration
       - conf/sweep.yaml:
-          - rho0
-          - seeds
     outs:
       - data/md/sweep
   bin_fields:
@@ -145,6 +143,12 @@ stages:
           - extremum
           - blocking_check
       - conf/analysis/steady.yaml:
+      - conf/paper.yaml:
+          - waves.U_zero_rho.value
+    metrics:
+      - paper_figures/metrics/flux_density.json:
+          cache: false
+          persist: true
     outs:
       - data/flux_density
       - paper_figures/flux_density.json:
@@ -157,6 +161,9 @@ stages:
           cache: false
           persist: true
       - paper_figures/fig2_flux_density.pdf:
+          cache: false
+          persist: true
+      - paper_figures/metrics/flux_density.catalog.json:
           cache: false
           persist: true
   wave_velocity:
@@ -189,8 +196,6 @@ stages:
       - conf/analysis/steady.yaml:
       - conf/analysis/waves.yaml:
       - conf/sweep.yaml:
-          - rho0
-          - seeds
     outs:
       - data/wave_velocity
   wave_velocity_table:
@@ -215,7 +220,12 @@ stages:
       - conf/wave_velocity_table.yaml:
           - slope
       - conf/verdict.yaml:
-          - agreement_sigma
+      - conf/paper.yaml:
+          - waves.wave_velocity.value
+    metrics:
+      - paper_figures/metrics/wave_velocity_table.json:
+          cache: false
+          persist: true
     outs:
       - paper_figures/wave_velocity.csv:
           cache: false
@@ -239,6 +249,9 @@ stages:
           cache: false
           persist: true
       - paper_figures/dispersion.png:
+          cache: false
+          persist: true
+      - paper_figures/metrics/wave_velocity_table.catalog.json:
           cache: false
           persist: true
   wave_sensitivity:
@@ -276,7 +289,6 @@ stages:
           - slope
           - scale
       - conf/verdict.yaml:
-          - agreement_sigma
       - conf/md_run.yaml:
           - sample_interval
           - dt
@@ -288,6 +300,12 @@ stages:
       - conf/analysis/fields.yaml:
       - conf/analysis/steady.yaml:
       - conf/analysis/waves.yaml:
+      - conf/paper.yaml:
+          - waves.wave_velocity.value
+    metrics:
+      - paper_figures/metrics/wave_sensitivity.json:
+          cache: false
+          persist: true
     outs:
       - paper_figures/wave_sensitivity.json:
           cache: false
@@ -299,6 +317,9 @@ stages:
           cache: false
           persist: true
       - paper_figures/wave_sensitivity.png:
+          cache: false
+          persist: true
+      - paper_figures/metrics/wave_sensitivity.catalog.json:
           cache: false
           persist: true
   scale_hypotheses:
@@ -373,6 +394,10 @@ stages:
           - grains
           - init
           - engine
+    metrics:
+      - paper_figures/metrics/md_speed_vs_error.json:
+          cache: false
+          persist: true
     outs:
       - paper_figures/md_speed_vs_error.json:
           cache: false
@@ -381,6 +406,9 @@ stages:
           cache: false
           persist: true
       - paper_figures/md_speed_vs_error.png:
+          cache: false
+          persist: true
+      - paper_figures/metrics/md_speed_vs_error.catalog.json:
           cache: false
           persist: true
   bagnold:
@@ -410,6 +438,13 @@ stages:
           - sensitivity
           - stability
           - solver
+      - conf/paper.yaml:
+          - waves.U_zero_rho.value
+          - waves.wave_velocity.value
+    metrics:
+      - paper_figures/metrics/bagnold.json:
+          cache: false
+          persist: true
     outs:
       - paper_figures/bagnold.json:
           cache: false
@@ -433,6 +468,9 @@ stages:
           cache: false
           persist: true
       - paper_figures/bagnold_solver_speed_vs_error.png:
+          cache: false
+          persist: true
+      - paper_figures/metrics/bagnold.catalog.json:
           cache: false
           persist: true
   interfaces:
@@ -465,6 +503,14 @@ stages:
           - late
           - count
           - march
+      - conf/paper.yaml:
+          - interfaces.m0_over_w.value
+          - interfaces.m_late_over_w.value
+          - interfaces.fig3_remaining.value
+    metrics:
+      - paper_figures/metrics/interfaces.json:
+          cache: false
+          persist: true
     outs:
       - data/interfaces
       - paper_figures/fig3_interfaces.png:
@@ -486,6 +532,9 @@ stages:
           cache: false
           persist: true
       - paper_figures/fig4_contrast.pdf:
+          cache: false
+          persist: true
+      - paper_figures/metrics/interfaces.catalog.json:
           cache: false
           persist: true
   # Does Eq. (3), U = dj/drho, hold in the MD, and at what scale? The matrix L x Delta x rho0 on a
@@ -526,7 +575,12 @@ stages:
           - slope
           - collapse
       - conf/verdict.yaml:
-          - agreement_sigma
+      - conf/paper.yaml:
+          - waves.wave_velocity.value
+    metrics:
+      - paper_figures/metrics/kinetic_limit.json:
+          cache: false
+          persist: true
     outs:
       - data/kinetic_limit
       - paper_figures/kinetic_limit.csv:
@@ -542,6 +596,9 @@ stages:
           cache: false
           persist: true
       - paper_figures/kinetic_limit.catalog.json:
+          cache: false
+          persist: true
+      - paper_figures/metrics/kinetic_limit.catalog.json:
           cache: false
           persist: true
   # Eq. (3) across runs: U(rho0) against dJ/drho0 of the flux of homogeneous states J = rho0 vbar on
@@ -579,7 +636,13 @@ stages:
           - fit
           - measure
       - conf/verdict.yaml:
-          - agreement_sigma
+      - conf/paper.yaml:
+          - waves.U_zero_rho.value
+          - waves.wave_velocity.value
+    metrics:
+      - paper_figures/metrics/eq3_across_runs.json:
+          cache: false
+          persist: true
     outs:
       - data/eq3_across_runs
       - paper_figures/eq3_across_runs.json:
@@ -595,6 +658,9 @@ stages:
           cache: false
           persist: true
       - paper_figures/eq3_across_runs.catalog.json:
+          cache: false
+          persist: true
+      - paper_figures/metrics/eq3_across_runs.catalog.json:
           cache: false
           persist: true
   report:
@@ -643,7 +709,12 @@ stages:
       - paper_figures/scale_hypotheses.catalog.json
     params:
       - conf/verdict.yaml:
-          - agreement_sigma
+      - conf/paper.yaml:
+          - waves.U_zero_rho.value
+          - waves.wave_velocity.value
+          - interfaces.m0_over_w.value
+          - interfaces.m_late_over_w.value
+          - interfaces.fig3_remaining.value
     outs:
       - paper_figures/REPORT.md:
           cache: false
@@ -679,22 +750,16 @@ stages:
       - data/interfaces/interfaces.h5
       - data/interfaces/contrast_theory.json
       - conf/paper.yaml
-    metrics:
+    outs:
       - paper_figures/metrics.json:
           cache: false
           persist: true
-    outs:
       - paper_figures/metrics.catalog.json:
           cache: false
           persist: true
       - paper_figures/plots:
           cache: false
           persist: true
-
-# The wall time of each stage's last run (scripts/stage_times.py, from the stage wrapper's run
-# records): neither git nor DVC track it, it differs from machine to machine.
-metrics:
-  - .kinwave/stage_times.json
 
 plots:
   - Fig. 2, j(rho) with the parabola of Eq. (7):

@@ -1,5 +1,6 @@
-# Stage `metrics`: the replication report's numbers as one flat file for `dvc metrics` (and
-# `dvc exp show`), and the small tables behind `dvc plots` (dvc.yaml, `plots:`). It reads the other
+# Stage `metrics`: the replication report's numbers as one flat file (`dvc metrics show
+# paper_figures/metrics.json`; each stage declares its own headline metrics, so dvc.yaml declares
+# this one an output), and the small tables behind `dvc plots` (dvc.yaml, `plots:`). It reads the other
 # stages' outputs and computes nothing new: the theory curves beside the measured ones it takes from
 # the stages that computed them (Fig. 2's parabola: flux_density; Fig. 4's analytic M_1: interfaces).
 defaults:
