@@ -18,18 +18,19 @@ from kinwave.pipeline.stage_wrapper import Outputs, stage
 def main(cfg: DictConfig, out: Outputs) -> None:
     from kinwave.md.scene import Scene
     from kinwave.render import accuracy_figures
-    from kinwave.studies import md_speed_vs_error
+    from kinwave.studies.md_speed_vs_error.study import study
 
     sc = cfg.scene
-    result, timings = md_speed_vs_error.study(Scene.from_config(sc), rho0=sc.rho0, seed=sc.seed,
-                                              integrator=sc.integrator, conf=OmegaConf.to_container(cfg, resolve=True))
+    done = study(Scene.from_config(sc), rho0=sc.rho0, seed=sc.seed, integrator=sc.integrator,
+                 conf=OmegaConf.to_container(cfg, resolve=True))
+    result, timings = done.result, done.timings
     figs = Path(cfg.figures_dir)
-    out.json(figs / "md_speed_vs_error.json", result)
+    out.json(figs / "md_speed_vs_error.json", result.to_json())
     out.figure(figs / "md_speed_vs_error.png", accuracy_figures.pareto(
-        result, cost=result["cost"]["settings"], cost_label=f"cost: {result['cost']['unit']} (step_cost / dt)"))
-    out.json(cfg.timings_file, timings)
+        result, cost=result.model_cost, cost_label=f"cost: {result.cost['unit']} (step_cost / dt)"))
+    out.json(cfg.timings_file, timings.to_json())
     out.figure(Path(cfg.timings_file).with_name("md_speed_vs_error_measured.png"), accuracy_figures.pareto(
-        result, cost={k: c["cpu_s_per_simulated_s"] for k, c in timings["cost"].items()},
+        result, cost=timings.cpu_cost,
         cost_label=f"measured CPU s per simulated s (median of {cfg.cost.repeats} runs)"))
 
 

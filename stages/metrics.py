@@ -16,6 +16,7 @@ def _json(path: str) -> dict:
 @stage("metrics")
 def main(cfg: DictConfig, out: Outputs) -> None:
     from kinwave.pipeline import config_refs, plot_data, report
+    from kinwave.studies.md_speed_vs_error.result import SpeedVsError
 
     declared = OmegaConf.to_container(OmegaConf.load(cfg.inputs.report_rows))
     specs = config_refs.resolve({"rows": declared["rows"], "paper": OmegaConf.to_container(cfg.paper)})["rows"]  # their {ref:paper...}
@@ -27,7 +28,7 @@ def main(cfg: DictConfig, out: Outputs) -> None:
     out.text(plots / "flux_density.csv", plot_data.csv_text(plot_data.flux_curve(_json(cfg.inputs.flux_density))))
     out.text(plots / "contrast.csv", plot_data.csv_text(
         plot_data.contrast_curve(Path(cfg.inputs.interfaces_h5), _json(cfg.inputs.interfaces))))
-    for integrator, rows in plot_data.md_pareto(_json(cfg.inputs.md_speed_vs_error)).items():
+    for integrator, rows in plot_data.md_pareto(SpeedVsError.from_json(_json(cfg.inputs.md_speed_vs_error))).items():
         out.text(plots / f"md_pareto_{integrator}.csv", plot_data.csv_text(rows))
 
 

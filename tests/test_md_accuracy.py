@@ -1,4 +1,4 @@
-"""kinwave.studies.md_speed_vs_error against closed forms (the measures of stage md_speed_vs_error)."""
+"""kinwave.md.energy and kinwave.studies.md_speed_vs_error against closed forms (the measures of stage md_speed_vs_error)."""
 
 from __future__ import annotations
 
@@ -10,15 +10,16 @@ import pytest
 from kinwave import md
 from kinwave.analysis import dt_bias
 from kinwave.analysis import flux as kflux
-from kinwave.md import State, forces
-from kinwave.studies import md_speed_vs_error as acc
+from kinwave.md import State, energy, forces
+from kinwave.studies.md_speed_vs_error import bias, chaos, cost, setting
+from kinwave.studies.md_speed_vs_error import observables as sobs
 
 TUBE, GRAINS = md.Tube(), md.Grains()
 A, M = GRAINS.radius, GRAINS.mass
 
 
 def _terms(x, v, tube=TUBE, grains=GRAINS):
-    return acc.energy_terms(np.asarray(x, float), np.asarray(v, float), tube.width, tube.length, grains.radius,
+    return energy.energy_terms(np.asarray(x, float), np.asarray(v, float), tube.width, tube.length, grains.radius,
                             grains.mass, grains.k_n, grains.gamma_n, grains.gamma_s)
 
 
@@ -54,10 +55,10 @@ def test_energy_balance_of_a_damped_wall_bounce_closes_with_dt() -> None:
     # one disc thrown at the left wall under gravity: the balance residual (relative to the
     # dissipated energy) is the integration + quadrature error and falls as dt shrinks
     def residual(dt: float) -> float:
-        rec = acc.EnergyRecorder(TUBE, GRAINS)
+        rec = energy.EnergyRecorder(TUBE, GRAINS)
         md.run(State(np.array([[A + 0.02, 7.0]]), np.array([[-50.0, -10.0]])), TUBE, GRAINS, dt=dt,
                n_steps=int(round(0.01 / dt)), sample_every=1, on_sample=rec)
-        bal = acc.energy_balance(rec.arrays(), M, TUBE.gravity)
+        bal = energy.energy_balance(rec.arrays(), M, TUBE.gravity)
         assert bal.damping_work < 0 and bal.gravity_work > 0
         return bal.relative_error
 
@@ -67,7 +68,7 @@ def test_energy_balance_of_a_damped_wall_bounce_closes_with_dt() -> None:
 
 
 def test_recorder_unwraps_the_seam() -> None:
-    rec = acc.EnergyRecorder(dataclasses.replace(TUBE, gravity=0.0), GRAINS)
+    rec = energy.EnergyRecorder(dataclasses.replace(TUBE, gravity=0.0), GRAINS)
     for y in (0.2, 0.05, 14.9, 14.75):  # moving down by 0.15 each time, through y = 0
         rec(State(np.array([[0.5, y]]), np.zeros((1, 2))))
     np.testing.assert_allclose(rec.arrays()["drop"], [0.0, -0.15, -0.3, -0.45], atol=1e-12)
@@ -76,22 +77,22 @@ def test_recorder_unwraps_the_seam() -> None:
 def test_rms_deviation_uses_the_minimum_image() -> None:
     a = np.array([[0.5, 0.01], [0.3, 7.0]])
     b = np.array([[0.5, 14.99], [0.3, 7.0]])
-    assert acc.rms_deviation(a, b, 15.0) == pytest.approx(np.sqrt(0.02**2 / 2), rel=1e-9)
+    assert chaos.rms_deviation(a, b, 15.0) == pytest.approx(np.sqrt(0.02**2 / 2), rel=1e-9)
 
 
 def test_divergence_rate_and_horizon() -> None:
     t = np.linspace(0, 0.2, 101)
     sep = 1e-12 * np.exp(80.0 * t)
     sep[t > 0.15] = 1e-3  # saturated: past the ceiling, ignored
-    assert acc.divergence_rate(t, sep, ceiling=1e-4) == pytest.approx(80.0, rel=1e-9)
-    assert acc.horizon(80.0, 2.0) == pytest.approx(np.log(2) / 80.0)
+    assert chaos.divergence_rate(t, sep, ceiling=1e-4) == pytest.approx(80.0, rel=1e-9)
+    assert chaos.horizon(80.0, 2.0) == pytest.approx(np.log(2) / 80.0)
     with pytest.raises(ValueError, match="rate > 0"):
-        acc.horizon(-1.0, 2.0)
+        chaos.horizon(-1.0, 2.0)
 
 
 def test_log_slope_gives_the_order() -> None:
     dt = np.array([1e-5, 2e-5, 4e-5])
-    assert acc.log_slope(dt, 3.0 * dt**2) == pytest.approx(2.0)
+    assert chaos.log_slope(dt, 3.0 * dt**2) == pytest.approx(2.0)
 
 
 def test_fit_dt_bias_recovers_limit_and_slopes_of_exact_data() -> None:
@@ -138,18 +139,18 @@ def test_recommend_takes_the_cheapest_accepted_setting() -> None:
 
 def test_stability_limit_reports_the_first_blow_up() -> None:
     s = md.initial_state(TUBE, GRAINS, 25.0, velocity_scale=50.0, rng=np.random.default_rng(0))
-    res = acc.stability_limit(s, TUBE, GRAINS, integrator="verlet", dts=[2e-3, 5e-5], duration=0.01,
+    res = cost.stability_limit(s, TUBE, GRAINS, integrator="verlet", dts=[2e-3, 5e-5], duration=0.01,
                               max_overlap=0.9)
     assert res["largest_stable_dt"] == 5e-5 and res["first_unstable_dt"] == 2e-3
     assert "time step dt = 0.002 s" in res["blow_up_message"]
 
 
 def test_replicas_grow_in_proportion_to_dt_and_are_at_least_one() -> None:
-    assert [acc.replicas(dt, 2.5e-5) for dt in (1.25e-5, 2.5e-5, 5e-5, 7.5e-5, 1e-4, 1.5e-4, 2.5e-4)] == \
+    assert [sobs.replicas(dt, 2.5e-5) for dt in (1.25e-5, 2.5e-5, 5e-5, 7.5e-5, 1e-4, 1.5e-4, 2.5e-4)] == \
         [1, 1, 2, 3, 4, 6, 10]
-    assert acc.replicas(1e-6, 2.5e-5) == 1
+    assert sobs.replicas(1e-6, 2.5e-5) == 1
     with pytest.raises(ValueError, match="replica_dt > 0"):
-        acc.replicas(5e-5, 0.0)
+        sobs.replicas(5e-5, 0.0)
 
 
 def test_combine_is_the_weighted_mean_with_its_propagated_error() -> None:
@@ -205,14 +206,14 @@ def test_common_densities_need_presence_everywhere_and_enough_samples_per_run_on
     b = _curve([20, 21, 22], [1, 1, 1], [1, 1, 1], [1200, 2000, 5000])
     c = _curve([21, 22], [1, 1], [1, np.nan], [2000, 5000])
     # rho = 20: 1050 per run on average over the replicas a, b (one run alone has 900) -> kept
-    np.testing.assert_array_equal(acc.common_densities([[a, b], [b]], 1000), [20, 21, 22])
-    np.testing.assert_array_equal(acc.common_densities([[a], [b]], 1000), [21, 22])
+    np.testing.assert_array_equal(sobs.common_densities([[a, b], [b]], 1000), [20, 21, 22])
+    np.testing.assert_array_equal(sobs.common_densities([[a], [b]], 1000), [21, 22])
     # missing in one run (20) or with no error estimate in one run (22) -> dropped
-    np.testing.assert_array_equal(acc.common_densities([[a, b], [b, c]], 1000), [21])
+    np.testing.assert_array_equal(sobs.common_densities([[a, b], [b, c]], 1000), [21])
 
 
 def _obs(v, v_err, j, j_err, n=2000):
-    return acc.Observables(v, v_err, _curve([25.0], [j], [j_err], [n]), 29.0)
+    return sobs.Observables(v, v_err, _curve([25.0], [j], [j_err], [n]), 29.0)
 
 
 def test_bias_table_pools_replicas_and_scales_sigma_stat_by_effective_duration() -> None:
@@ -221,9 +222,9 @@ def test_bias_table_pools_replicas_and_scales_sigma_stat_by_effective_duration()
     order = {"verlet": 1.0, "gear5": 1.0}
     settings = [("verlet", 1.25e-5), ("verlet", 5e-5), ("verlet", 1e-4), ("gear5", 2.5e-5), ("gear5", 5e-5)]
     reps = {1.25e-5: 1, 5e-5: 2, 1e-4: 4, 2.5e-5: 1}
-    obs = {acc.key(s): [_obs(-13.0 - 2000.0 * s[1], 0.2, -330.0 - 50000.0 * s[1], 5.0)] * reps[s[1]]
+    obs = {setting.key(s): [_obs(-13.0 - 2000.0 * s[1], 0.2, -330.0 - 50000.0 * s[1], 5.0)] * reps[s[1]]
            for s in settings}
-    t = acc.bias_table(settings, obs, reference=settings[0], min_samples=1000, order=order,
+    t = bias.bias_table(settings, obs, reference=settings[0], min_samples=1000, order=order,
                        run_length=29.0, production_length=29.0)
     assert t["compared_densities"] == [25.0]
     f = t["fits"]["mean_velocity"]
@@ -239,7 +240,7 @@ def test_bias_table_pools_replicas_and_scales_sigma_stat_by_effective_duration()
     assert row["bias"]["j(rho=25)"]["point_over_stat"] == pytest.approx(1.0)
     assert row["worst"] == max(row["bias_over_stat"].values())
     # sigma_stat of a longer reference: its pooled error times sqrt(its runs x run / production)
-    t2 = acc.bias_table(settings, obs, reference=settings[0], min_samples=1000, order=order,
+    t2 = bias.bias_table(settings, obs, reference=settings[0], min_samples=1000, order=order,
                         run_length=29.0, production_length=14.5)
     assert t2["fits"]["mean_velocity"]["sigma_stat"] == pytest.approx(0.2 * np.sqrt(2))
 

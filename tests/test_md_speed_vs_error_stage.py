@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 
 from kinwave.io import catalog
+from kinwave.studies.md_speed_vs_error.result import SpeedVsError, Timings
 
 ROOT = Path(__file__).resolve().parents[1]
 # The paper scene, but short: 2 s observable runs, few dts (verlet 1e-4 and the reference get 2
@@ -34,6 +35,7 @@ def test_reduced_stage_outputs_and_a_recommendation_derived_from_them(tmp_path: 
         assert catalog.entry_for(tmp_path / name, tmp_path) is not None
     r = json.loads((tmp_path / "md_speed_vs_error.json").read_text())
     timings = json.loads(timings_file.read_text())
+    assert SpeedVsError.from_json(r).to_json() == r and Timings.from_json(timings).to_json() == timings
     # measured costs vary from run to run: only in the untracked timings file (and its figure)
     assert "cpu_s_per_simulated_s" not in json.dumps(r) and set(timings["cost"]) == set(r["cost"]["settings"])
     assert (timings_file.parent / "md_speed_vs_error_measured.png").stat().st_size > 0

@@ -11,7 +11,9 @@ from omegaconf import OmegaConf
 from stage_config import stage_config
 
 from kinwave.md.scene import Scene
-from kinwave.studies import md_speed_vs_error
+from kinwave.studies.md_speed_vs_error import cost, measurements, setting
+from kinwave.studies.md_speed_vs_error.result import SpeedVsError, Timings
+from kinwave.studies.md_speed_vs_error.study import study
 
 SMALL = ["scene.tube.length=3.0", "dts.verlet=[5e-5,1e-4]", "dts.gear5=[5e-5]", "observables.duration=1.5",
          "observables.replica_dt=5e-5", "observables.reference_runs=2", "scene.duration=1.5",
@@ -24,8 +26,11 @@ SMALL = ["scene.tube.length=3.0", "dts.verlet=[5e-5,1e-4]", "dts.gear5=[5e-5]", 
 def small():
     cfg = stage_config("md_speed_vs_error", SMALL)
     sc = cfg.scene
-    return md_speed_vs_error.study(Scene.from_config(sc), rho0=sc.rho0, seed=sc.seed, integrator=sc.integrator,
-                                   conf=OmegaConf.to_container(cfg))
+    done = study(Scene.from_config(sc), rho0=sc.rho0, seed=sc.seed, integrator=sc.integrator,
+                 conf=OmegaConf.to_container(cfg))
+    # what the stage writes and its readers parse: the JSON form, read back
+    return (SpeedVsError.from_json(json.loads(json.dumps(done.result.to_json()))).to_json(),
+            Timings.from_json(json.loads(json.dumps(done.timings.to_json()))).to_json())
 
 
 def test_measured_costs_are_only_in_the_timings(small):
@@ -44,13 +49,13 @@ def test_the_measured_step_cost_compares_integrators_at_the_same_dt():
     costs = {"verlet@5e-05": {"cpu_s_per_simulated_s": 0.4}, "verlet@0.0002": {"cpu_s_per_simulated_s": 0.2},
              "gear5@5e-05": {"cpu_s_per_simulated_s": 0.52}, "gear5@0.0001": {"cpu_s_per_simulated_s": 0.3}}
     settings = [("verlet", 5e-5), ("verlet", 2e-4), ("gear5", 5e-5), ("gear5", 1e-4)]
-    got = md_speed_vs_error.measured_step_cost(costs, settings)
+    got = cost.measured_step_cost(costs, settings)
     assert got["verlet"] == 1.0 and abs(got["gear5"] - 1.3) < 1e-12
-    model = {md_speed_vs_error.key(s): md_speed_vs_error.model_cost(s, {"verlet": 1.0, "gear5": 1.3}) for s in settings}
+    model = {setting.key(s): cost.model_cost(s, {"verlet": 1.0, "gear5": 1.3}) for s in settings}
     measured = {k: c["cpu_s_per_simulated_s"] for k, c in costs.items()}
-    assert md_speed_vs_error.ranks_alike(model, measured)
+    assert cost.ranks_alike(model, measured)
     measured["verlet@0.0002"] = 0.6   # dearer than verlet at 5e-5: the model's order no longer holds
-    assert not md_speed_vs_error.ranks_alike(model, measured)
+    assert not cost.ranks_alike(model, measured)
 
 
 def test_the_cost_model_is_step_cost_over_dt(small):
@@ -88,9 +93,21 @@ def test_observable_runs_give_the_same_numbers_on_one_process_and_two():
     settings = [("verlet", 1e-4), ("gear5", 5e-5), ("gear5", 6e-4)]   # the last one blows up
     counts = {"verlet@0.0001": 2, "gear5@5e-05": 1, "gear5@0.0006": 2}
     kw = dict(counts=counts, duration=0.2, settle=0.05, sample_interval=5e-3, n_regions=3, n_blocks=2)
-    one = md_speed_vs_error.observable_runs(states, tube, grains, settings, workers=1, **kw)
-    two = md_speed_vs_error.observable_runs(states, tube, grains, settings, workers=2, **kw)
+    one = measurements.observable_runs(states, tube, grains, settings, workers=1, **kw)
+    two = measurements.observable_runs(states, tube, grains, settings, workers=2, **kw)
     assert one.keys() == two.keys()
     assert isinstance(one["gear5@0.0006"], str) and one["gear5@0.0006"] == two["gear5@0.0006"]
     for k in ("verlet@0.0001", "gear5@5e-05"):
         assert [json.dumps(o.as_dict()) for o in one[k]] == [json.dumps(o.as_dict()) for o in two[k]]
+
+
+def test_the_result_reads_back_from_its_json_and_rejects_another_object():
+    sections = {f: {"x": 1.5} for f in ("scene", "stability", "divergence", "trajectory", "trajectory_order",
+                                        "energy", "energy_order", "observables", "cost", "recommendation",
+                                        "current_config")}
+    obj = {**sections, "horizon_s": 0.25, "amplification": 2.0}
+    back = SpeedVsError.from_json(obj).to_json()
+    # written in the fields' order, whatever the order read
+    assert back == obj and list(back)[:5] == ["scene", "stability", "divergence", "horizon_s", "amplification"]
+    with pytest.raises(ValueError, match=r"missing keys \['horizon_s'\], unknown keys \['horizon'\]"):
+        SpeedVsError.from_json({**sections, "horizon": 0.25, "amplification": 2.0})

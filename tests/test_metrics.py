@@ -5,6 +5,7 @@ synthetic interfaces.h5 (the real one lives in DVC's cache)."""
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import json
 import os
@@ -19,6 +20,7 @@ from omegaconf import OmegaConf
 
 from kinwave.interfaces import theory
 from kinwave.pipeline import config_refs, plot_data, report
+from kinwave.studies.md_speed_vs_error.result import SpeedVsError
 
 ROOT = Path(__file__).resolve().parents[1]
 FIGS = ROOT / "paper_figures"
@@ -88,11 +90,11 @@ def test_contrast_curve_is_the_ensemble_mean_and_the_analytic_first_generation(t
 
 def test_md_pareto_splits_settings_by_integrator_in_dt_order():
     """The work per simulated second is N/dt (what the inputs fix; measured seconds stay untracked)."""
-    study = {"scene": {"N": 375},
-             "observables": {"bias": {"settings": {
-                 "v@2": {"integrator": "v", "dt": 2.0, "worst": 0.4, "verdict": "accepted"},
-                 "v@1": {"integrator": "v", "dt": 1.0, "worst": 0.2, "verdict": "accepted"},
-                 "g@1": {"integrator": "g", "dt": 1.0, "worst": 0.9, "verdict": "biased"}}}}}
+    sections = {f.name: {} for f in dataclasses.fields(SpeedVsError)}
+    study = SpeedVsError(**sections | {"scene": {"N": 375}, "observables": {"bias": {"settings": {
+        "v@2": {"integrator": "v", "dt": 2.0, "worst": 0.4, "verdict": "accepted"},
+        "v@1": {"integrator": "v", "dt": 1.0, "worst": 0.2, "verdict": "accepted"},
+        "g@1": {"integrator": "g", "dt": 1.0, "worst": 0.9, "verdict": "biased"}}}}})
     out = plot_data.md_pareto(study)
     assert list(out) == ["g", "v"]
     assert [(r["dt"], r["particle_steps_per_simulated_s"], r["worst_bias_over_stat"]) for r in out["v"]] == \

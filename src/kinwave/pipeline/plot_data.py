@@ -10,13 +10,16 @@ from __future__ import annotations
 import csv
 import io
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import h5py
 import numpy as np
 
 from kinwave.analysis import flux, pooling
 from kinwave.interfaces import theory
+
+if TYPE_CHECKING:
+    from kinwave.studies.md_speed_vs_error.result import SpeedVsError
 
 
 def csv_text(rows: list[dict[str, Any]]) -> str:
@@ -60,14 +63,14 @@ def contrast_curve(interfaces_h5: Path, summary: dict[str, Any]) -> list[dict[st
             for t, v, e, a in zip(times, rise.mean(axis=0), sem, analytic)]
 
 
-def md_pareto(study: dict[str, Any]) -> dict[str, list[dict[str, Any]]]:
+def md_pareto(study: SpeedVsError) -> dict[str, list[dict[str, Any]]]:
     """The MD speed-against-error study by integrator: for every setting whose observables were
     fitted, its work per simulated second (particle-steps N/dt: what the inputs fix; the measured
     seconds vary from run to run and stay in the untracked timings), its worst fitted |bias| over the
     statistical error of the production run, and its verdict, ordered by dt."""
-    n = study["scene"]["N"]
+    n = study.scene["N"]
     by_integrator: dict[str, list[dict[str, Any]]] = {}
-    for setting in study["observables"]["bias"]["settings"].values():
+    for setting in study.bias_rows.values():
         by_integrator.setdefault(setting["integrator"], []).append({
             "dt": setting["dt"], "particle_steps_per_simulated_s": n / setting["dt"],
             "worst_bias_over_stat": setting["worst"], "verdict": setting["verdict"]})
