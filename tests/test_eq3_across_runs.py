@@ -68,6 +68,22 @@ def test_the_zero_of_U_is_interpolated_with_its_error():
     assert hf.linear_zero([1.0, 2.0], [1.0, 2.0], [1.0, 1.0]) is None
 
 
+def test_the_zero_is_the_first_rise_and_its_error_the_linear_propagation():
+    # y = 4 (x - 3.25) between x = 3 and 4, after a fall through zero between x = 1 and 2 that is skipped;
+    # the error against the finite-difference derivative of the zero in each bracketing y
+    x, y, e = [1.0, 2.0, 3.0, 4.0], [2.0, -3.0, -1.0, 3.0], [0.0, 0.0, 0.3, 0.4]
+    zero, err = hf.linear_zero(x, y, e)
+    assert zero == pytest.approx(3.25, rel=1e-15)
+    h = 1e-6  # central differences: truncation O(h^2), rounding ~1e-16 / h ~ 1e-10 relative
+    d = [(hf.linear_zero(x, [*y[:k], y[k] + h, *y[k + 1:]], e)[0]
+          - hf.linear_zero(x, [*y[:k], y[k] - h, *y[k + 1:]], e)[0]) / (2 * h) for k in (2, 3)]
+    assert err == pytest.approx(math.hypot(d[0] * 0.3, d[1] * 0.4), rel=1e-6)
+    # keyed by density, in any order, as the shape-against-scale study passes U
+    from kinwave.studies.shape_vs_scale import zero_crossing
+    assert zero_crossing({"4.0": (3.0, 0.4), "3.0": (-1.0, 0.3), "2.0": (-3.0, 0.0)}) == (zero, err)
+    assert all(math.isnan(v) for v in zero_crossing({"1.0": (2.0, 0.1), "2.0": (-3.0, 0.1)}))
+
+
 def synthetic_run(rho0: float, seed: int, *, L: float = 60.0, W: float = 1.0, start: str = "lattice",
                   sets: tuple[str, ...] = ("grid",), flux: float | None = None) -> dict:
     """A run record as kinwave.studies.eq3_across_runs.measure_run writes it, with U = dJ/drho

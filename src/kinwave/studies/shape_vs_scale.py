@@ -23,6 +23,8 @@ from typing import Any
 import numpy as np
 from scipy import optimize
 
+from kinwave.analysis.homogeneous_flux import linear_zero
+
 
 def ratio(u_high: tuple[float, float], u_low: tuple[float, float]) -> tuple[float, float]:
     """r = U_high / |U_low| and its error (independent errors, linear propagation)."""
@@ -50,14 +52,13 @@ def scale_fit(paper: list[tuple[float, float]], ours: list[tuple[float, float]])
     return {"s": s, "s_err": (up - lo) / 2, "chi2": c, "dof": dof, "chi2_dof": c / dof}
 
 
-def zero_crossing(us: Mapping[str, tuple[float, float]]) -> float:
-    """rho0 where U(rho0) changes sign, by linear interpolation between the two densities around it
-    (NaN when it does not change sign)."""
-    pts = sorted((float(k), v[0]) for k, v in us.items())
-    for (r0, u0), (r1, u1) in zip(pts, pts[1:]):
-        if u0 < 0 <= u1 or u1 < 0 <= u0:
-            return r0 + (r1 - r0) * (-u0) / (u1 - u0)
-    return float("nan")
+def zero_crossing(us: Mapping[str, tuple[float, float]]) -> tuple[float, float]:
+    """rho0 where U(rho0) (``us``: (U, error) keyed by rho0) first rises through zero, linear between
+    the two densities around it, and its error from those two U's errors
+    (:func:`kinwave.analysis.homogeneous_flux.linear_zero`); (NaN, NaN) when U does not rise through zero."""
+    pts = sorted((float(k), v) for k, v in us.items())
+    found = linear_zero([r for r, _ in pts], [v[0] for _, v in pts], [v[1] for _, v in pts])
+    return found if found is not None else (float("nan"), float("nan"))
 
 
 def compare(ours: Mapping[str, tuple[float, float]], paper: Mapping[str, tuple[float, float]],
@@ -65,7 +66,7 @@ def compare(ours: Mapping[str, tuple[float, float]], paper: Mapping[str, tuple[f
     """r and the scale fits of one set of our U (keyed like the paper's rho0, '10.0', ...)."""
     keys = [k for k in paper if k in ours]
     out: dict[str, Any] = {"label": label, "rho0": keys, "U": {k: list(ours[k]) for k in keys},
-                           "zero": zero_crossing({k: ours[k] for k in keys})}
+                           "zero": zero_crossing({k: ours[k] for k in keys})[0]}
     if "10.0" in ours and "22.5" in ours:
         out["r"], out["r_err"] = ratio(ours["22.5"], ours["10.0"])
     if len(keys) >= 2:
@@ -98,7 +99,7 @@ def study(sweep_rows: list[Mapping[str, Any]], sensitivity: Mapping[str, Any], m
             s["z_r"] = (s["r"] - pr[0]) / math.hypot(s["r_err"], pr[1])
     both = [s for s in (sweep, mat) if "18.7" in s]
     return {"paper_r": pr[0], "paper_r_err": pr[1], "paper_U": {k: list(v) for k, v in paper.items()},
-            "paper_zero": zero_crossing(paper),
+            "paper_zero": zero_crossing(paper)[0],
             "sets": sets, "n_18_7": n_for_paper_density(18.7, 0.75, 25.0, 15.0),
             "U_18_7_sweep_minus_matrix": (both[0]["18.7"][0] - both[1]["18.7"][0],
                                           math.hypot(both[0]["18.7"][1], both[1]["18.7"][1])) if len(both) == 2 else None}

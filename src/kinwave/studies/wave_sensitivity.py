@@ -238,19 +238,6 @@ def pool_point(runs: list[dict[str, Any]], rho0: float, *, half_width: float, mi
             "transient": transient}
 
 
-def zero_of_u(us: dict[str, tuple[float, float]]) -> tuple[float, float]:
-    """rho0 where U(rho0) changes sign (kinwave.studies.shape_vs_scale.zero_crossing: linear between
-    the two densities around it) and its error from those two U's errors; (NaN, NaN) without a
-    sign change."""
-    rho = shape_vs_scale.zero_crossing(us)
-    if not np.isfinite(rho):
-        return float("nan"), float("nan")
-    pts = sorted((float(k), v) for k, v in us.items())
-    (r0, (u0, e0)), (r1, (u1, e1)) = next((a, b) for a, b in zip(pts, pts[1:]) if a[0] <= rho <= b[0])
-    width = (r1 - r0) / (u1 - u0) ** 2
-    return float(rho), float(width * np.hypot(u1 * e0, u0 * e1))
-
-
 def paper_scale(points: dict[str, dict[str, Any]], paper_u: dict[str, list[float]], *, factor: float,
                 sigma: float) -> dict[str, Any]:
     """Is the paper's U ``factor`` times ours, uniformly, with the zero of U where the paper's is?
@@ -258,7 +245,8 @@ def paper_scale(points: dict[str, dict[str, Any]], paper_u: dict[str, list[float
     ``ratios``: s = U_paper / U at each rho0 (errors propagated from both). ``fit``: over the
     densities with a finite U (``fitted``), the one factor s of U_paper = s U (kinwave.studies.shape_vs_scale.scale_fit) with ``s_err_scaled`` = s_err x
     sqrt(chi2/dof) where chi2/dof > 1, and each point's residual z = (U_paper - s U) / combined
-    error. ``zero``/``paper_zero``: where U changes sign, ours and the paper's (:func:`zero_of_u`).
+    error. ``zero``/``paper_zero``: where U rises through zero, ours and the paper's
+    (:func:`kinwave.studies.shape_vs_scale.zero_crossing`).
     Verdicts, each by one rule, agreement within ``sigma`` combined errors: ``uniform`` (every
     residual), ``times_factor`` (s against ``factor``), ``zero_agrees``; ``explains`` all three."""
     ratios = {}
@@ -278,8 +266,8 @@ def paper_scale(points: dict[str, dict[str, Any]], paper_u: dict[str, list[float
         out["uniform"] = bool(max(abs(z) for z in fit["residual_z"].values()) <= sigma)
         out["times_factor_z"] = float((fit["s"] - factor) / fit["s_err_scaled"])
         out["times_factor"] = bool(abs(out["times_factor_z"]) <= sigma)
-    zero, zero_err = zero_of_u(ours)
-    paper_zero, paper_zero_err = zero_of_u(paper)
+    zero, zero_err = shape_vs_scale.zero_crossing(ours)
+    paper_zero, paper_zero_err = shape_vs_scale.zero_crossing(paper)
     out.update({"zero": zero, "zero_err": zero_err, "paper_zero": paper_zero, "paper_zero_err": paper_zero_err})
     out["zero_z"] = float((zero - paper_zero) / np.hypot(zero_err, paper_zero_err))
     out["zero_agrees"] = bool(abs(out["zero_z"]) <= sigma)
