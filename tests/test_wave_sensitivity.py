@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from omegaconf import OmegaConf
 from stage_config import stage_config
 
 from kinwave import md
@@ -194,3 +195,35 @@ def test_a_flux_point_without_an_error_keeps_none_under_a_hypothesis():
     printed = flux_as_printed(curve, 2.0)
     assert printed["j"] == [-460.0, -600.0] and printed["j_err"] == [None, 8.0]
     assert printed["rho"] == curve["rho"] and printed["n"] == curve["n"]
+
+
+@pytest.mark.parametrize("stage, override, said", [
+    ("wave_sensitivity", "variants.gamma_half.gamma_factor=0",
+     "config key 'variants.gamma_half.gamma_factor' = 0: must be a finite number in (0, inf)"),
+    ("scale_hypotheses", "hypotheses.half_clock.stride=0",
+     "config key 'hypotheses.half_clock.stride' = 0: must be an integer in [1, inf)"),
+    ("scale_hypotheses", "hypotheses.half_clock.time_factor=-0.5",
+     "config key 'hypotheses.half_clock.time_factor' = -0.5: must be a finite number in (0, inf)"),
+    ("scale_hypotheses", "hypotheses.half_clock.velocity_factor=0",
+     "config key 'hypotheses.half_clock.velocity_factor' = 0: must be a finite number in (0, inf)"),
+    ("scale_hypotheses", "strips=1", "config key 'strips' = 1: must be an integer in [2, inf)"),
+])
+def test_the_ranges_of_the_variants_and_hypotheses_are_checked_once_by_the_schema(stage, override, said):
+    """The schema is the one check of these keys (the study functions trust what it passed)."""
+    from kinwave.io.config_check import ConfigError
+    from kinwave.pipeline import stage_wrapper
+
+    with pytest.raises(ConfigError) as exc:
+        stage_wrapper.check_config(OmegaConf.to_container(stage_config(stage, [override])), stage)
+    assert str(exc.value).startswith(said)
+
+
+def test_a_bad_variant_stops_the_stage_with_exit_2_before_it_writes(tmp_path):
+    # on the tiny scene, so that a check that let it through would cost a tiny run, not the study
+    proc = subprocess.run([sys.executable, str(ROOT / "stages" / "wave_sensitivity.py"),
+                           *[o for o in TINY if o != "~variants.gamma_half"],
+                           "variants.gamma_half.gamma_factor=-1", f"out_dir={tmp_path / 'o'}",
+                           f"figures_dir={tmp_path / 'f'}"], cwd=ROOT, capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert "'variants.gamma_half.gamma_factor' = -1" in proc.stderr and "Traceback" not in proc.stderr
+    assert not (tmp_path / "o").exists() and not (tmp_path / "f").exists()

@@ -48,11 +48,10 @@ def scaled_mass(grains: md.Grains, mass_factor: float) -> md.Grains:
 def variant_grains(grains: md.Grains, variant: dict[str, Any]) -> md.Grains:
     """The discs of a variant: mass x ``mass_factor``, gamma_n and gamma_s x ``gamma_factor``, the
     damping's effective mass m_e / m of a disc-disc (``pair_mass``) and a disc-wall contact
-    (``wall_mass``); a key the variant leaves out keeps the baseline's value."""
+    (``wall_mass``); a key the variant leaves out keeps the baseline's value. The factors' ranges
+    are checked where conf/wave_sensitivity.yaml's schema declares them."""
     g = scaled_mass(grains, variant["mass_factor"])
     gamma = variant.get("gamma_factor", 1.0)
-    if not gamma > 0:
-        raise ValueError(f"gamma_factor must be > 0, got {gamma}")
     return dataclasses.replace(g, gamma_n=g.gamma_n * gamma, gamma_s=g.gamma_s * gamma,
                                pair_mass=variant.get("pair_mass", g.pair_mass),
                                wall_mass=variant.get("wall_mass", g.wall_mass))
@@ -329,10 +328,9 @@ def as_printed(f: fields.Fields, *, stride: int, time_factor: float, velocity_fa
     ``stride``-th frame, its time x ``time_factor`` and every velocity x ``velocity_factor``, the
     first ``strips`` frames. A time-base slip (frames 10 ms apart labelled 5 ms): stride 2, time x 1/2,
     velocities as measured (the MD's own clock); a clock at half its label: stride 2, time x 1/2,
-    velocity x 2. Either doubles the apparent band speed; only the second doubles v and j."""
-    if stride < 1 or not time_factor > 0 or not velocity_factor > 0 or strips < 2:
-        raise ValueError(f"stride >= 1, time_factor > 0, velocity_factor > 0, strips >= 2 needed, got "
-                         f"{stride}, {time_factor}, {velocity_factor}, {strips}")
+    velocity x 2. Either doubles the apparent band speed; only the second doubles v and j. The
+    ranges (``stride`` >= 1, factors > 0, ``strips`` >= 2) are checked where conf/scale_hypotheses.yaml's
+    schema declares them; what this checks is that the fields hold enough frames."""
     keep = slice(0, stride * strips, stride)
     if len(f.times[keep]) < strips:
         raise ValueError(f"the fields hold {len(f.times)} frames, {stride * strips} needed for {strips} strips")
