@@ -1,34 +1,31 @@
-"""The quick part of scripts/fault_fuzz.py: every bad input of its table rejected with a message
-that names the key or the file (checked in this process: the calls the stages make before they
-write anything), one of them through the real stage, and one seeded random kill of a real run,
-resumed bit for bit. The full harness (every input through the stage, many kills, dvc repro,
-a full disk) is ``python scripts/fault_fuzz.py --inputs process --kills 60``."""
+"""The quick part of the fault-and-fuzz harness (tests/fault_fuzz): every bad input of its table
+rejected with a message that names the key or the file (checked in this process: the calls the
+stages make before they write anything), one of them through the real stage, and one seeded random
+kill of a real run, resumed bit for bit. The full harness (every input through the stage, many kills,
+dvc repro, a full disk) is ``python -m tests.fault_fuzz --inputs process --kills 60``."""
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "scripts"))
-
-import fault_fuzz  # noqa: E402
+from tests.fault_fuzz import cases, faults, inputs
+from tests.md_run_helpers import SMALL
 
 
 def test_every_bad_input_is_rejected_clearly(tmp_path: Path) -> None:
-    rows = fault_fuzz.bad_inputs(tmp_path, "library")
-    classes = (fault_fuzz.MD_RUN_CASES, fault_fuzz.MD_BLOW_UP_CASES, fault_fuzz.INTERFACES_CASES,
-               fault_fuzz.BIN_FIELDS_CASES, fault_fuzz.FLUX_DENSITY_CASES)
+    rows = inputs.bad_inputs(tmp_path, "library")
+    classes = (cases.MD_RUN_CASES, cases.MD_BLOW_UP_CASES, cases.INTERFACES_CASES, cases.BIN_FIELDS_CASES,
+               cases.FLUX_DENSITY_CASES)
     assert len(rows) == sum(map(len, classes)) + 2   # and the empty multirun, the catalogue's copies
     failed = [(o.case, o.verdict, o.said) for o in rows if o.verdict != "clear"]
     assert not failed
 
 
 def test_a_bad_input_through_the_stage_is_one_line_and_exit_2(tmp_path: Path) -> None:
-    err, traceback_shown = fault_fuzz._process("md_run", [*fault_fuzz.SMALL, f"out_dir={tmp_path / 'o'}",
-                                                          "duration=nan"], tmp_path)
+    err, traceback_shown = inputs.stage_process("md_run", [*SMALL, f"out_dir={tmp_path / 'o'}", "duration=nan"],
+                                                tmp_path)
     # refused by the schema's type check (kinwave.pipeline.schemas.md_run) before run_config's ranges
     assert err == "[kinwave] stage md_run failed: ConfigError: config key 'duration' = nan: must be a finite number"
     assert not traceback_shown
@@ -40,7 +37,7 @@ def test_a_random_kill_that_damaged_a_checkpoint_resumes_bit_for_bit(tmp_path: P
     # 10 s simulated (4 checkpoints inside the run): killed after 0-3 of them
     short = ("duration=10.0",)
     ref = tmp_path / "reference" / "out"
-    assert fault_fuzz._run_md(tmp_path / "reference", ref, *short).returncode == 0
-    fault = fault_fuzz.random_kill(tmp_path, ref, np.random.default_rng(7), 0, damage=True, extra=short,
-                                   most_checkpoints=3)
+    assert faults.run_md(tmp_path / "reference", ref, *short).returncode == 0
+    fault = faults.random_kill(tmp_path, ref, np.random.default_rng(7), 0, damage=True, extra=short,
+                               most_checkpoints=3)
     assert fault.survived and "had already finished" not in fault.detail, fault
