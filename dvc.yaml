@@ -668,6 +668,9 @@ stages:
       - src/kinwave/interfaces
       - src/kinwave/io
       - src/kinwave/pipeline
+      - src/kinwave/studies/__init__.py
+      - src/kinwave/studies/md_speed_vs_error/__init__.py
+      - src/kinwave/studies/md_speed_vs_error/result.py
       - paper_figures/REPORT.json
       - paper_figures/interfaces.json
       - paper_figures/flux_density.json
