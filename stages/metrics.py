@@ -18,6 +18,7 @@ def main(cfg: DictConfig, out: Outputs) -> None:
     from kinwave.analysis.flux_result import FluxDensity
     from kinwave.pipeline import config_refs
     from kinwave.publish import metrics, plot_data
+    from kinwave.studies.md_speed_vs_error.result import SpeedVsError
 
     declared = OmegaConf.to_container(OmegaConf.load(cfg.inputs.report_rows))
     specs = config_refs.resolve({"rows": declared["rows"], "paper": OmegaConf.to_container(cfg.paper)})["rows"]  # their {ref:paper...}
@@ -30,7 +31,7 @@ def main(cfg: DictConfig, out: Outputs) -> None:
         plot_data.flux_curve(FluxDensity.read(cfg.inputs.flux_density), _json(cfg.inputs.eq7_fit))))
     out.text(plots / "contrast.csv", plot_data.csv_text(
         plot_data.contrast_curve(Path(cfg.inputs.interfaces_h5), _json(cfg.inputs.contrast_theory))))
-    for integrator, rows in plot_data.md_pareto(_json(cfg.inputs.md_speed_vs_error)).items():
+    for integrator, rows in plot_data.md_pareto(SpeedVsError.from_json(_json(cfg.inputs.md_speed_vs_error))).items():
         out.text(plots / f"md_pareto_{integrator}.csv", plot_data.csv_text(rows))
 
 

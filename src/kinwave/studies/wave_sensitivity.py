@@ -48,11 +48,10 @@ def scaled_mass(grains: md.Grains, mass_factor: float) -> md.Grains:
 def variant_grains(grains: md.Grains, variant: dict[str, Any]) -> md.Grains:
     """The discs of a variant: mass x ``mass_factor``, gamma_n and gamma_s x ``gamma_factor``, the
     damping's effective mass m_e / m of a disc-disc (``pair_mass``) and a disc-wall contact
-    (``wall_mass``); a key the variant leaves out keeps the baseline's value."""
+    (``wall_mass``); a key the variant leaves out keeps the baseline's value. The factors' ranges
+    are checked where conf/wave_sensitivity.yaml's schema declares them."""
     g = scaled_mass(grains, variant["mass_factor"])
     gamma = variant.get("gamma_factor", 1.0)
-    if not gamma > 0:
-        raise ValueError(f"gamma_factor must be > 0, got {gamma}")
     return dataclasses.replace(g, gamma_n=g.gamma_n * gamma, gamma_s=g.gamma_s * gamma,
                                pair_mass=variant.get("pair_mass", g.pair_mass),
                                wall_mass=variant.get("wall_mass", g.wall_mass))
@@ -238,19 +237,6 @@ def pool_point(runs: list[dict[str, Any]], rho0: float, *, half_width: float, mi
             "transient": transient}
 
 
-def zero_of_u(us: dict[str, tuple[float, float]]) -> tuple[float, float]:
-    """rho0 where U(rho0) changes sign (kinwave.studies.shape_vs_scale.zero_crossing: linear between
-    the two densities around it) and its error from those two U's errors; (NaN, NaN) without a
-    sign change."""
-    rho = shape_vs_scale.zero_crossing(us)
-    if not np.isfinite(rho):
-        return float("nan"), float("nan")
-    pts = sorted((float(k), v) for k, v in us.items())
-    (r0, (u0, e0)), (r1, (u1, e1)) = next((a, b) for a, b in zip(pts, pts[1:]) if a[0] <= rho <= b[0])
-    width = (r1 - r0) / (u1 - u0) ** 2
-    return float(rho), float(width * np.hypot(u1 * e0, u0 * e1))
-
-
 def paper_scale(points: dict[str, dict[str, Any]], paper_u: dict[str, list[float]], *, factor: float,
                 sigma: float) -> dict[str, Any]:
     """Is the paper's U ``factor`` times ours, uniformly, with the zero of U where the paper's is?
@@ -258,7 +244,8 @@ def paper_scale(points: dict[str, dict[str, Any]], paper_u: dict[str, list[float
     ``ratios``: s = U_paper / U at each rho0 (errors propagated from both). ``fit``: over the
     densities with a finite U (``fitted``), the one factor s of U_paper = s U (kinwave.studies.shape_vs_scale.scale_fit) with ``s_err_scaled`` = s_err x
     sqrt(chi2/dof) where chi2/dof > 1, and each point's residual z = (U_paper - s U) / combined
-    error. ``zero``/``paper_zero``: where U changes sign, ours and the paper's (:func:`zero_of_u`).
+    error. ``zero``/``paper_zero``: where U rises through zero, ours and the paper's
+    (:func:`kinwave.studies.shape_vs_scale.zero_crossing`).
     Verdicts, each by one rule, agreement within ``sigma`` combined errors: ``uniform`` (every
     residual), ``times_factor`` (s against ``factor``), ``zero_agrees``; ``explains`` all three."""
     ratios = {}
@@ -278,8 +265,8 @@ def paper_scale(points: dict[str, dict[str, Any]], paper_u: dict[str, list[float
         out["uniform"] = bool(max(abs(z) for z in fit["residual_z"].values()) <= sigma)
         out["times_factor_z"] = float((fit["s"] - factor) / fit["s_err_scaled"])
         out["times_factor"] = bool(abs(out["times_factor_z"]) <= sigma)
-    zero, zero_err = zero_of_u(ours)
-    paper_zero, paper_zero_err = zero_of_u(paper)
+    zero, zero_err = shape_vs_scale.zero_crossing(ours)
+    paper_zero, paper_zero_err = shape_vs_scale.zero_crossing(paper)
     out.update({"zero": zero, "zero_err": zero_err, "paper_zero": paper_zero, "paper_zero_err": paper_zero_err})
     out["zero_z"] = float((zero - paper_zero) / np.hypot(zero_err, paper_zero_err))
     out["zero_agrees"] = bool(abs(out["zero_z"]) <= sigma)
@@ -341,10 +328,9 @@ def as_printed(f: fields.Fields, *, stride: int, time_factor: float, velocity_fa
     ``stride``-th frame, its time x ``time_factor`` and every velocity x ``velocity_factor``, the
     first ``strips`` frames. A time-base slip (frames 10 ms apart labelled 5 ms): stride 2, time x 1/2,
     velocities as measured (the MD's own clock); a clock at half its label: stride 2, time x 1/2,
-    velocity x 2. Either doubles the apparent band speed; only the second doubles v and j."""
-    if stride < 1 or not time_factor > 0 or not velocity_factor > 0 or strips < 2:
-        raise ValueError(f"stride >= 1, time_factor > 0, velocity_factor > 0, strips >= 2 needed, got "
-                         f"{stride}, {time_factor}, {velocity_factor}, {strips}")
+    velocity x 2. Either doubles the apparent band speed; only the second doubles v and j. The
+    ranges (``stride`` >= 1, factors > 0, ``strips`` >= 2) are checked where conf/scale_hypotheses.yaml's
+    schema declares them; what this checks is that the fields hold enough frames."""
     keep = slice(0, stride * strips, stride)
     if len(f.times[keep]) < strips:
         raise ValueError(f"the fields hold {len(f.times)} frames, {stride * strips} needed for {strips} strips")
