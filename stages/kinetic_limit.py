@@ -15,7 +15,7 @@ def main(cfg: DictConfig, out: Outputs) -> None:
     import pandas as pd
 
     from kinwave.render import kinetic_limit_figures
-    from kinwave.studies import hydrodynamic_limit, shape_vs_scale
+    from kinwave.studies import hydrodynamic_limit
 
     c = OmegaConf.to_container(cfg, resolve=True)
     paper_u = {f"{float(r):.1f}": [float(u), float(e)] for r, u, e in c["shape"]["paper_U"]}
@@ -25,13 +25,13 @@ def main(cfg: DictConfig, out: Outputs) -> None:
                                       seeds_per_length=c["seeds_per_length"], base_seed=c["seed"],
                                       workers=c["workers"], measure=measure, slope=c["slope"],
                                       collapse_cfg=c["collapse"],
-                                      agreement_sigma=c["verdict"]["agreement_sigma"])
-    result["shape"] = shape_vs_scale.study(pd.read_csv(c["shape"]["sweep_table"]).to_dict("records"),
-                                           json.loads(Path(c["shape"]["sensitivity"]).read_text()),
-                                           result["rows"], paper_u)
-    result["conclusions"] = hydrodynamic_limit.conclusions(result)
+                                      agreement_sigma=c["verdict"]["agreement_sigma"],
+                                      sweep_rows=pd.read_csv(c["shape"]["sweep_table"]).to_dict("records"),
+                                      sensitivity=json.loads(Path(c["shape"]["sensitivity"]).read_text()),
+                                      paper_u=paper_u)
     figs, data = Path(cfg.figures_dir), Path(cfg.out_dir)
-    out.json(data / "kinetic_limit.json", result)
+    # the record beside the numbers keeps the verdict in words, as the report prints it
+    out.json(data / "kinetic_limit.json", {**result, "conclusions": kinetic_limit_figures.conclusions(result)})
     out.text(figs / "kinetic_limit.csv", kinetic_limit_figures.table_csv(result["rows"]))
     out.text(figs / "kinetic_limit.md", kinetic_limit_figures.markdown(result))
     out.figure(figs / "kinetic_limit.png", kinetic_limit_figures.figure(result))

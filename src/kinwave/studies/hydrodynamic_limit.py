@@ -18,7 +18,9 @@ state, and bin the same runs at every Delta (binning costs nothing beside the MD
 - z = (U - dj/drho) / sigma for each estimator, and U / (dj/drho);
 - the collapse chi2/dof of the j(rho) of all rho0 onto one curve, conditional and calibrated.
 
-The runs go to a process pool (longest first); each run is seeded from the config.
+The runs go to a process pool (longest first); each run is seeded from the config. The result also
+sets our U(rho0) against the paper's (kinwave.studies.shape_vs_scale); its text is rendered by
+kinwave.render.kinetic_limit_figures.
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ import numpy as np
 from kinwave.analysis import fields, flux, pooling, steady, waves
 from kinwave.analysis import kinetic_limit as kl
 from kinwave.md.scene import Scene
+from kinwave.studies import shape_vs_scale
 from kinwave.workers import check_workers, map_in_order
 
 ESTIMATORS = ("conditional", "eiv", "iv", "background")
@@ -251,8 +254,12 @@ def pool(runs: list[dict[str, Any]], *, region_sizes: Sequence[float], modes: Se
 def study(md_conf: Mapping[str, Any], *, lengths: Sequence[float], region_sizes: Sequence[float],
           rho0s: Sequence[float], seeds_per_length: Mapping[Any, int], base_seed: int, workers: int,
           measure: Mapping[str, Any], slope: Mapping[str, Any], collapse_cfg: Mapping[str, Any],
-          agreement_sigma: float) -> dict[str, Any]:
-    """Run and pool the whole matrix (the stage's one library call)."""
+          agreement_sigma: float, sweep_rows: list[Mapping[str, Any]], sensitivity: Mapping[str, Any],
+          paper_u: Mapping[str, tuple[float, float]]) -> dict[str, Any]:
+    """Run and pool the whole matrix, and set our U(rho0) against the paper's
+    (kinwave.studies.shape_vs_scale, from the sweep's ``sweep_rows``, the ``sensitivity`` study and
+    ``paper_u``): the stage's one library call. The result holds rows, collapse, particle_steps,
+    runs, verdict and shape; the report's text is rendered from it (kinwave.render.kinetic_limit_figures)."""
     run_tasks = tasks(lengths, rho0s, seeds_per_length, base_seed)
     runs = run_matrix(md_conf, run_tasks, workers=workers, measure={**measure, "region_sizes": list(region_sizes)})
     result = pool(runs, region_sizes=region_sizes, modes=list(measure["waves_cfg"]["modes"]),
@@ -261,6 +268,7 @@ def study(md_conf: Mapping[str, Any], *, lengths: Sequence[float], region_sizes:
     result["runs"] = [{k: r.get(k) for k in ("L", "rho0", "seed", "N", "steady_state_time", "not_steady")}
                       for r in runs]
     result["verdict"] = verdict(result, agreement_sigma=agreement_sigma)
+    result["shape"] = shape_vs_scale.study(sweep_rows, sensitivity, result["rows"], paper_u)
     return result
 
 
@@ -322,96 +330,3 @@ def verdict(result: Mapping[str, Any], *, agreement_sigma: float) -> dict[str, A
                       "rho0": [r["rho0"] for r in g]})
     out["noise"] = noise
     return out
-
-
-def _median_abs_z(rows: list[Mapping[str, Any]], estimator: str) -> float:
-    zs = [abs(r[f"z_{estimator}"]) for r in rows if np.isfinite(r[f"z_{estimator}"])]
-    return float(np.median(zs)) if zs else float("nan")
-
-
-def conclusions(result: Mapping[str, Any]) -> list[str]:
-    """The verdict in words, every number read from ``result`` (rows, collapse, verdict, shape):
-    Markdown lines for the report section."""
-    v, rows, shape = result["verdict"], result["rows"], result["shape"]
-    n = v["agreement_sigma"]
-    agree = v["agreement"]
-    lengths = sorted({r["L"] for r in rows})
-    lines = ["## Verdict", "",
-             f"One rule for every cell and every estimator: U = dj/dρ where |z| ≤ {n:g} (conf/verdict.yaml). "
-             "Eq. (3) itself, U against the slope of the homogeneous flux J(ρ0) across runs on a fine grid, is "
-             "tested by stage `eq3_across_runs` (`eq3_across_runs.md`); the same-run slopes below cannot test it "
-             "independently: by continuity they are power-weighted phase speeds of the run's own pattern "
-             "(docs/kinetic_limit.md).", ""]
-    lines.append(
-        f"- **Eq. (3) measured as the paper does** (conditional <v | ρ> in regions of ≈ 1 cm): U = dj/dρ "
-        f"in {agree['conditional']['delta_1'][0]} of {agree['conditional']['delta_1'][1]} "
-        f"(L, ρ0) at Δ ≈ 1 cm and {agree['conditional']['all'][0]} of {agree['conditional']['all'][1]} rows "
-        f"over all Δ; median |z| {agree['conditional']['median_abs_z']:.1f}.")
-    for e, name in (("eiv", "errors in variables (split-half noise variance), a same-run check"),
-                    ("iv", "the instrument ρ(t + τ) of the same region, a same-run check (error with its lag systematic)"),
-                    ("background", "the homogeneous flux J(ρ0) = ρ0 v̄, 3-point slope over this coarse grid")):
-        by_l = ", ".join(f"{_median_abs_z([r for r in rows if r['L'] == L], e):.1f}" for L in lengths)
-        lines.append(f"- **{name}**: |z| ≤ {n:g} in {agree[e]['all'][0]} of {agree[e]['all'][1]} rows "
-                     f"({agree[e]['delta_1'][0]} of {agree[e]['delta_1'][1]} at Δ ≈ 1 cm); median |z| "
-                     f"by L = {', '.join(f'{L:g}' for L in lengths)} cm: {by_l}.")
-    spreads = [r["iv_lag_spread"] for r in rows if np.isfinite(r.get("iv_lag_spread", float("nan")))]
-    if spreads:
-        lags = rows[0]["iv_scan_lags"]
-        lines.append(f"- **The instrument's lag**: over τ = {lags[0]}–{lags[-1]} frames its slope spreads by "
-                     f"{np.median(spreads):.1f} cm/s (median over rows; {min(spreads):.1f}–{max(spreads):.1f}), "
-                     "half of which is in its error bar.")
-    one_cm = [r for r in rows if abs(r["region_size"] - 1.0) < 0.2]
-    pooled = {(p["rho0"], p["estimator"]): p for p in v["pooled_over_L"]}
-    for rho0 in sorted({r["rho0"] for r in one_cm}):
-        g = sorted((r for r in one_cm if r["rho0"] == rho0), key=lambda r: r["L"])
-        tubes = ", ".join(f"{r['L']:g}" for r in g)
-        parts = []
-        for e, short in (("eiv", "errors in variables"), ("iv", "instrument"), ("background", "3-point J(ρ0)")):
-            p = pooled[(rho0, e)]
-            if p["lengths"]:
-                parts.append(f"{short} {p['difference']:+.1f} ± {p['error']:.1f} cm/s (z {p['z']:+.1f}, "
-                             f"{'holds' if p['holds'] else 'fails'}; χ² {p['chi2']:.1f} for {p['dof']} dof across L)")
-        lines.append(f"- ρ0 = {rho0:g}, Δ ≈ 1 cm: U = " + ", ".join(f"{r['U']:.1f} ± {r['U_err']:.1f}" for r in g)
-                     + f" at L = {tubes}; z of errors in variables / instrument = "
-                     + ", ".join(" / ".join(f"{r[f'z_{e}']:+.1f}" if np.isfinite(r[f"z_{e}"]) else "n/a"
-                                            for e in ("eiv", "iv")) for r in g)
-                     + "; U − dj/dρ pooled over L: " + "; ".join(parts) + ".")
-    bias = v["paper_scale_bias"]
-    if bias:
-        between = [f"{b['rho0']:g}" for b in bias if min(b["v_mean"], b["U"]) < b["conditional"] < max(b["v_mean"], b["U"])]
-        lines.append("- **What a 1-cm region measures (L = 15)**: the conditional slope lies between v̄ and U at ρ0 = "
-                     + (", ".join(between) or "none") + "; dilution (s_OLS − v̄)/(U − v̄) = " + ", ".join(
-                         f"{b['lambda_measured_ols']:.2f} (ρ0 = {b['rho0']:g})" for b in bias)
-                     + "; the counting noise predicts 1 − σ²_noise/Var ρ = " + ", ".join(
-                         f"{b['lambda_noise']:.2f}" for b in bias)
-                     + ". Bias of the paper's estimator, conditional − errors-in-variables dj/dρ: " + ", ".join(
-                         f"{b['conditional'] - b['eiv']:+.1f} ± {math.hypot(b['conditional_err'], b['eiv_err']):.1f}"
-                         if np.isfinite(b["eiv"]) else "n/a" for b in bias) + " cm/s.")
-    col = [c for c in result["collapse"] if np.isfinite(c["chi2_dof_conditional"])]
-    if col:
-        lines.append(f"- **One j(ρ)?** χ²/dof of one cubic through every ρ0's j(ρ): conditional "
-                     f"{min(c['chi2_dof_conditional'] for c in col):.1f}–{max(c['chi2_dof_conditional'] for c in col):.1f}, "
-                     f"calibrated for the noise {min(c['chi2_dof_calibrated'] for c in col):.1f}–"
-                     f"{max(c['chi2_dof_calibrated'] for c in col):.1f} (over L and Δ).")
-    sets = {s["label"].split(",")[0] + "," + s["label"].split(",")[1]: s for s in shape["sets"]}
-    parts = [f"{k.strip()}: r = {s['r']:.2f} ± {s['r_err']:.2f} ({s['z_r']:+.1f} σ from the paper)"
-             for k, s in sets.items() if "r" in s]
-    lines.append(f"- **Shape against scale**: the paper's r = U(22.5)/|U(10)| = {shape['paper_r']:.2f} ± "
-                 f"{shape['paper_r_err']:.2f}; ours " + "; ".join(parts) + ". " + " ".join(
-                     f"{s['label'].split(',')[0]}: s = {s['fit']['s']:.2f} ± {s['fit']['s_err']:.2f}, "
-                     f"χ²/dof = {s['fit']['chi2_dof']:.1f}" + (
-                         f" (without ρ0 = 15: {s['fit_without_15']['chi2_dof']:.1f})" if "fit_without_15" in s else "")
-                     + "." for s in shape["sets"] if "fit" in s and s["fit"]["dof"] >= 2))
-    nn = shape["n_18_7"]
-    diff = shape.get("U_18_7_sweep_minus_matrix")
-    lines.append(f"- **18.7 or 18.75?** The paper's four densities are 0.4, 0.6, 0.75, 0.9 × 25, so its 18.7 is "
-                 f"{nn['exact']:g} printed to three digits. N = round(ρ0 W L): {nn['N_printed']} discs for 18.7 "
-                 f"(ρ = {nn['rho_printed_N']:.3f}), {nn['N_exact']} for 18.75 (ρ = {nn['rho_exact_N']:.3f}); the "
-                 "sweep ran 18.7 (N = 280), this matrix 18.75 (N = 281)"
-                 + (f": their U differ by {diff[0]:+.1f} ± {diff[1]:.1f} cm/s." if diff else "."))
-    lines.append("- **A time-unit or length-unit slip** in the paper's U (fields 10 ms apart read as 5 ms, 2-cm "
-                 "regions read as 1 cm) multiplies U alone; **a clock running at half its label** multiplies U, v "
-                 "and j. Both leave r and the zero of U(ρ0) unchanged, so both are tested by r above and neither "
-                 f"can move the zero of U from ours (sweep: ρ0 = {shape['sets'][0]['zero']:.1f}) to the paper's "
-                 f"({shape['paper_zero']:.1f}, interpolated as ours); the paper prints no v or j to tell them apart.")
-    return lines
