@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from kinwave.io import provenance
-from kinwave.io.h5md_export import ExportError, export_for_mdanalysis
+from kinwave.md.h5md_export import ExportError, export_for_mdanalysis
 from kinwave.md import h5md
 from kinwave.md.state import State
 from kinwave.pipeline.cli import main as cli_main

@@ -24,16 +24,15 @@ import numpy as np
 from kinwave.io import catalog
 from kinwave.io import config_check as cc
 from kinwave.io.hdf5_check import check_hdf5
+from kinwave.md import h5md
 
 # Frame times are written in double precision as origin + step dt: spacings agree to ~1e-12 relative;
 # a missing frame is a spacing off by a whole frame.
 _SPACING_RTOL = 1e-6
 
 
-# What binning reads of an md_run trajectory (kinwave.md.h5md's layout), and what a fields file
-# (kinwave.analysis.fields.save) holds that a trajectory does not.
-_TRAJECTORY = ("particles/tube/position/value", "particles/tube/position/time",
-               "particles/tube/velocity/value", "particles/tube/box/edges")
+# What a fields file (kinwave.analysis.fields.save) holds that a trajectory does not; what binning
+# reads of a trajectory is kinwave.md.h5md.DATASETS.
 _FIELDS = ("time", "count", "velocity")
 _FIELDS_ATTRS = ("length", "width", "n_regions")
 # A box edge and the parameter W or L of the same run are the same double: any difference is another run.
@@ -88,21 +87,18 @@ def check_layout(path: Path, shapes: Mapping[str, tuple[int, ...] | None]) -> No
     """The datasets binning reads are there (``shapes``: every dataset of the file and its shape,
     kinwave.io.hdf5_check), with as many frames of positions as of velocities and times, the same
     discs in both, and box edges equal to the file's parameters W and L."""
-    if not any(name.startswith("particles/") for name in shapes) and all(name in shapes for name in _FIELDS):
+    if not h5md.is_trajectory(shapes) and all(name in shapes for name in _FIELDS):
         raise TrajectoryError(f"{path} is a fields file (bin_fields' output), not a trajectory: give the "
                               f"trajectory.h5 of an md_run stage")
-    missing = [name for name in _TRAJECTORY if name not in shapes]
+    missing = [name for name in h5md.DATASETS if name not in shapes]
     if missing:
         raise TrajectoryError(f"trajectory {path} lacks {', '.join('/' + m for m in missing)}: not a whole "
                               f"md_run trajectory")
-    pos, vel = shapes["particles/tube/position/value"], shapes["particles/tube/velocity/value"]
-    times = shapes["particles/tube/position/time"]
+    pos, vel, times = shapes[h5md.POSITIONS], shapes[h5md.VELOCITIES], shapes[h5md.TIMES]
     if pos is None or vel is None or times is None or len(pos) != 3 or pos != vel or times[0] != pos[0]:
         raise TrajectoryError(f"trajectory {path}: positions {pos}, velocities {vel} and times {times} do "
                               f"not agree (must be (frames, discs, 2), the same, and (frames,))")
-    with h5py.File(path, "r") as fh:
-        edges = np.asarray(fh["particles/tube/box/edges"][()], dtype=float).ravel()
-        params = dict(fh["parameters"].attrs) if "parameters" in fh else {}
+    edges, params = h5md.box_edges(path).ravel(), h5md.parameters(path)
     if edges.shape != (2,) or not (edges > 0).all():
         raise TrajectoryError(f"trajectory {path}: box edges {edges.tolist()} are not [W, L] > 0")
     stated = [(name, float(params[name]), edge) for name, edge in zip(("W", "L"), edges) if name in params]
@@ -119,8 +115,7 @@ def check_scene(path: str | Path, scene: Mapping[str, float]) -> None:
     """The trajectory is of the scene the config names (``scene.width``, ``scene.length``,
     ``scene.rho0`` against the file's parameters W, L, rho0): a trajectory of another scene would
     be binned into regions of another size without a word."""
-    with h5py.File(path, "r") as fh:
-        params = dict(fh["parameters"].attrs) if "parameters" in fh else {}
+    params = h5md.parameters(path)
     keys = (("width", "W"), ("length", "L"), ("rho0", "rho0"))
     absent = [symbol for _, symbol in keys if symbol not in params]
     if absent:
@@ -141,7 +136,7 @@ def check_fields_file(path: str | Path) -> None:
     if not p.is_file():
         raise FieldsFileError(f"fields file {p}: no such file (run the bin_fields stage that writes it)")
     shapes = check_hdf5(p)
-    if any(name.startswith("particles/") for name in shapes):
+    if h5md.is_trajectory(shapes):
         raise FieldsFileError(f"{p} is a trajectory (md_run's output), not a fields file: bin it with the "
                               f"bin_fields stage and give its fields.h5")
     missing = [f"/{name}" for name in _FIELDS if name not in shapes]

@@ -29,9 +29,13 @@ import numpy as np
 from kinwave.analysis import field_inputs
 from kinwave.io import provenance, safe_write
 from kinwave.io.config_check import fits_in_memory
+from kinwave.md import h5md
 
 if TYPE_CHECKING:
     from kinwave.md.scene import Scene
+
+# what the fields of an in-process run keep of the parameters its trajectory would record
+_RUN_PARAMETERS = ("rho0", "seed", "dt", "integrator", "m", "W", "L")
 
 
 @dataclass(frozen=True)
@@ -188,30 +192,24 @@ def from_h5md(path: str | Path, *, n_regions: int, sample_interval: float,
               require_catalogued: bool = False, scene: Mapping[str, float] | None = None) -> Fields:
     """Fields of an H5MD trajectory written by ``stages/md_run.py`` (MD contract layout).
 
-    The tube size comes from ``/particles/tube/box/edges`` = [W, L]; ``/parameters`` attributes are
-    carried along in ``Fields.parameters``. Before binning, the file and its frames are checked
-    (:mod:`kinwave.analysis.field_inputs`: its catalogue hash, if it has an entry, which
+    The tube size comes from the box edges [W, L]; the run's parameters are carried along in
+    ``Fields.parameters`` (both read through :mod:`kinwave.md.h5md`). Before binning, the file and
+    its frames are checked (:mod:`kinwave.analysis.field_inputs`: its catalogue hash, if it has an entry, which
     ``require_catalogued`` demands; HDF5 integrity; its datasets; at least 2 frames, finite values,
     no gaps; given ``scene`` (width, length, rho0), the run's scene against it) and
     the memory the frames need is compared with what there is; an incomplete trajectory is refused
     by the loader.
     """
-    import h5py
-
-    from kinwave.md import h5md
-
     field_inputs.check_file(path, require_catalogued=require_catalogued)
-    with h5py.File(path, "r") as fh:
-        n_frames, n_discs = fh[f"{h5md.GROUP}/position/value"].shape[:2]
+    n_frames, n_discs = h5md.frame_shape(path)
     # the file's float32 frames and their float64 copies, positions and velocities
     fits_in_memory(f"binning {n_frames} frames of {n_discs} discs of {path}", n_frames * n_discs * 2 * 2 * 12)
     traj = h5md.load(path)
     field_inputs.check_frames(path, traj.times, traj.positions, traj.velocities)
     if scene is not None:
         field_inputs.check_scene(path, scene)
-    with h5py.File(path, "r") as fh:
-        width, length = (float(x) for x in fh["particles/tube/box/edges"][()])
-        params = {k: (v.item() if hasattr(v, "item") else v) for k, v in fh["parameters"].attrs.items()}
+    width, length = (float(x) for x in h5md.box_edges(path))
+    params = h5md.parameters(path)
     k = subsample_every(traj.times, sample_interval)
     if len(traj.times[::k]) < 2:
         raise field_inputs.TrajectoryError(f"trajectory {path}: {len(traj.times)} frames give "
@@ -226,10 +224,10 @@ def from_md_run(scene: Scene, rho0: float, seed: int, *, integrator: str, n_regi
     """The density and mean velocity in ``n_regions`` regions every ``sample_interval`` s (the paper's
     Fig. 1 measurement) of one in-process run of ``scene`` (``integrator``) from the uniform start at
     ``rho0`` seeded by ``seed``; the fields' parameters record rho0, seed, dt, integrator, the disc
-    mass m, W and L."""
+    mass m, W and L, as the scene's :meth:`~kinwave.md.scene.Scene.parameters` state them."""
     traj = scene.run(rho0, seed, integrator=integrator)
-    params = {"rho0": rho0, "seed": seed, "dt": scene.dt, "integrator": integrator, "m": scene.grains.mass,
-              "W": scene.tube.width, "L": scene.tube.length}
+    recorded = scene.parameters(rho0, seed, integrator)
+    params = {key: recorded[key] for key in _RUN_PARAMETERS}
     return from_trajectory(traj.times, traj.positions, traj.velocities, length=scene.tube.length,
                            width=scene.tube.width, n_regions=n_regions, sample_interval=sample_interval,
                            parameters=params)

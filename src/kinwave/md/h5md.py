@@ -1,8 +1,9 @@
 """MD trajectories in the H5MD layout (https://www.nongnu.org/h5md/), written as a run goes.
 
-    /h5md                        version, author (the configured user, :func:`author_name`),
-                                 creator, units module (:mod:`kinwave.io.h5md_meta`): every
-                                 ``unit`` attribute is an H5MD unit string ("cm", "cm s-1", "s")
+    /h5md                        version [1, 1], author (the configured user, :func:`author_name`),
+                                 creator (name, version), units module (version [1, 0], system
+                                 "SI"): every ``unit`` attribute is an H5MD unit string (SI symbols
+                                 with prefixes: "cm", "cm s-1", "s", "Angstrom ps-1")
     /particles/tube/box          dimension 2, boundary ["none", "periodic"]; edges [W, L] (cm)
     /particles/tube/position     value (T, N, 2) float32 cm; step (T,) int64; time (T,) float64 s
     /particles/tube/velocity     value (T, N, 2) float32 cm s-1; step; time
@@ -17,7 +18,11 @@ to ~1e-5 cm/s, far below the statistical errors. Values are chunked (100 frames)
 
 The layout is 2-D (the paper's tube), which pyh5md reads as it is; MDAnalysis reads only 3-D boxes
 with a box per frame and length units in Angstrom or nm, so ``kinwave export`` writes a copy it
-opens (:mod:`kinwave.io.h5md_export`).
+opens (:mod:`kinwave.md.h5md_export`).
+
+This module is the one that knows the layout: every other module writes a trajectory through
+:class:`Writer` and reads one through :func:`load`, :func:`frame_shape`, :func:`box_edges`,
+:func:`parameters` and :func:`is_complete`; a checker names what it needs by :data:`DATASETS`.
 """
 
 from __future__ import annotations
@@ -32,9 +37,18 @@ from typing import Any
 import h5py
 import numpy as np
 
+from kinwave import __version__
 from kinwave.md.state import State, Trajectory
 
-GROUP = "particles/tube"
+PARTICLES = "particles"
+GROUP = f"{PARTICLES}/tube"
+POSITIONS = f"{GROUP}/position/value"
+VELOCITIES = f"{GROUP}/velocity/value"
+TIMES = f"{GROUP}/position/time"
+EDGES = f"{GROUP}/box/edges"
+PARAMETERS = "parameters"
+# the datasets a reader of the frames needs (positions, their times, velocities, the box)
+DATASETS = (POSITIONS, TIMES, VELOCITIES, EDGES)
 CHUNK_FRAMES = 100
 BUFFER_FRAMES = 1000  # frames held in memory between writes
 _FIELDS = (("position", "cm"), ("velocity", "cm s-1"))
@@ -75,7 +89,7 @@ class Writer:
         if not (isinstance(buffer_frames, (int, np.integer)) and buffer_frames >= 1):
             raise ValueError(f"buffer_frames must be an integer >= 1, got {buffer_frames!r}")
         self._fh = fh
-        n = fh[f"{GROUP}/position/value"].shape[1]
+        n = fh[POSITIONS].shape[1]
         # untouched pages of np.empty cost no memory: the buffers weigh the most frames ever held
         self._values = {name: np.empty((buffer_frames, n, 2), dtype=np.float32) for name, _ in _FIELDS}
         self._steps = np.empty(buffer_frames, dtype=np.int64)
@@ -88,7 +102,6 @@ class Writer:
                author: str | None = None, buffer_frames: int = BUFFER_FRAMES) -> Writer:
         """A new file (an existing one is replaced), marked incomplete; ``buffer_frames`` frames are
         held between writes. ``author`` defaults to :func:`author_name` of the provenance's config."""
-        from kinwave.io import h5md_meta
         from kinwave.io import provenance as prov
 
         Path(path).parent.mkdir(parents=True, exist_ok=True)
@@ -98,7 +111,7 @@ class Writer:
         if provenance is not None:
             prov.to_hdf5_attrs(fh, provenance)
         name = author if author is not None else author_name((provenance or {}).get("config", {}))
-        h5md_meta.write_header(fh, author=name)
+        write_header(fh, author=name)
         grp = fh.create_group(GROUP)
         bx = grp.create_group("box")
         bx.attrs["dimension"] = 2
@@ -114,7 +127,7 @@ class Writer:
             g.create_dataset("step", shape=(0,), maxshape=(None,), dtype=np.int64, chunks=(1024,))
             t = g.create_dataset("time", shape=(0,), maxshape=(None,), dtype=np.float64, chunks=(1024,))
             t.attrs["unit"] = "s"
-        par = fh.create_group("parameters")
+        par = fh.create_group(PARAMETERS)
         for k, v in parameters.items():
             par.attrs[k] = v
         fh.flush()
@@ -122,7 +135,7 @@ class Writer:
 
     @property
     def n_frames(self) -> int:
-        return int(self._fh[f"{GROUP}/position/value"].shape[0]) + self._held
+        return int(self._fh[POSITIONS].shape[0]) + self._held
 
     def append(self, state: State) -> None:
         """Add a frame: ``state``'s time, step, and positions and velocities rounded to single
@@ -162,7 +175,7 @@ class Writer:
     def _write_held(self) -> None:
         k = self._held
         if k:
-            n0 = int(self._fh[f"{GROUP}/position/value"].shape[0])
+            n0 = int(self._fh[POSITIONS].shape[0])
             self._resize(n0 + k)
             for name, _ in _FIELDS:
                 g = self._fh[f"{GROUP}/{name}"]
@@ -200,6 +213,25 @@ class Writer:
             pass
 
 
+def write_header(fh: h5py.File, *, author: str, creator: str = "kinwave") -> None:
+    """Create ``/h5md`` in an open, new file: version, author, creator (with kinwave's version) and
+    the units module (the module docstring's first row)."""
+    h5 = fh.create_group("h5md")
+    h5.attrs["version"] = np.array([1, 1], dtype=np.int32)
+    h5.create_group("author").attrs["name"] = author
+    made_by = h5.create_group("creator")
+    made_by.attrs["name"] = creator
+    made_by.attrs["version"] = __version__
+    units = h5.create_group("modules/units")
+    units.attrs["version"] = np.array([1, 0], dtype=np.int32)
+    units.attrs["system"] = "SI"
+
+
+def author(fh: h5py.File) -> str:
+    """The ``/h5md/author`` name of an open file, "unknown" if it names none."""
+    return fh["h5md/author"].attrs.get("name", "unknown") if "h5md/author" in fh else "unknown"
+
+
 def author_name(config: dict[str, Any]) -> str:
     """The H5MD author: the config's ``author`` (a person, set once so that every machine writes
     the same bytes), else the login name of the user running it ($USER), else "unknown"."""
@@ -218,9 +250,31 @@ def is_complete(path: str | os.PathLike[str]) -> bool:
 
 
 def parameters(path: str | os.PathLike[str]) -> dict[str, Any]:
-    """The ``/parameters`` attributes of a trajectory file."""
+    """The ``/parameters`` attributes of a trajectory file as Python numbers and strings (none if
+    the file has no ``/parameters``)."""
     with h5py.File(path, "r") as fh:
-        return {k: (v.item() if hasattr(v, "item") else v) for k, v in fh["parameters"].attrs.items()}
+        if PARAMETERS not in fh:
+            return {}
+        return {k: (v.item() if hasattr(v, "item") else v) for k, v in fh[PARAMETERS].attrs.items()}
+
+
+def frame_shape(path: str | os.PathLike[str]) -> tuple[int, int]:
+    """(frames, discs) of a trajectory file's positions, read without its frames."""
+    with h5py.File(path, "r") as fh:
+        n_frames, n_discs = fh[POSITIONS].shape[:2]
+    return int(n_frames), int(n_discs)
+
+
+def box_edges(path: str | os.PathLike[str]) -> np.ndarray:
+    """The box edges of a trajectory file as stored, [W, L] (cm) in a whole file."""
+    with h5py.File(path, "r") as fh:
+        return np.asarray(fh[EDGES][()], dtype=float)
+
+
+def is_trajectory(names: Any) -> bool:
+    """Whether a file holding the datasets ``names`` (paths without the leading /) is laid out as a
+    trajectory: anything under ``/particles``."""
+    return any(name.startswith(f"{PARTICLES}/") for name in names)
 
 
 def load(path: str | os.PathLike[str], *, allow_incomplete: bool = False) -> Trajectory:
@@ -233,11 +287,10 @@ def load(path: str | os.PathLike[str], *, allow_incomplete: bool = False) -> Tra
             raise IncompleteTrajectoryError(
                 f"{path} is marked incomplete (attribute complete = False): its run was stopped "
                 f"before the end, crashed, or is still running; rerun the stage to resume or finish it")
-        pos_g, vel_g = fh[f"{GROUP}/position"], fh[f"{GROUP}/velocity"]
-        pos = pos_g["value"][...].astype(np.float64)
-        vel = vel_g["value"][...].astype(np.float64)
-        steps = pos_g["step"][...]
-        times = pos_g["time"][...]
+        pos = fh[POSITIONS][...].astype(np.float64)
+        vel = fh[VELOCITIES][...].astype(np.float64)
+        steps = fh[f"{GROUP}/position/step"][...]
+        times = fh[TIMES][...]
     if len(steps):
         final = State(pos[-1].copy(), vel[-1].copy(), float(times[-1]), int(steps[-1]))
     else:

@@ -121,7 +121,7 @@ def _catalog(args: argparse.Namespace) -> int:
 
 
 def _export(args: argparse.Namespace) -> int:
-    from kinwave.io.h5md_export import ExportError, export_for_mdanalysis
+    from kinwave.md.h5md_export import ExportError, export_for_mdanalysis
 
     try:
         target = export_for_mdanalysis(args.trajectory, args.target, thickness=args.thickness)

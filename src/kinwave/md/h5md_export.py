@@ -15,6 +15,10 @@ export therefore writes, for each particle group of the source:
 
 Values are converted in double precision and stored in single precision: the copy agrees with
 the source to float32 rounding (relative 6e-8), nothing else changes. The source is never modified.
+
+The header and the names of our layout's groups come from :mod:`kinwave.md.h5md`; inside a
+particles group the export reads H5MD's own structure (box, elements of value, step and time)
+as the standard defines it, for any group the source holds, and writes MDAnalysis's form of it.
 """
 
 from __future__ import annotations
@@ -27,7 +31,8 @@ from typing import Any
 import h5py
 import numpy as np
 
-from kinwave.io import h5md_meta, safe_write
+from kinwave.io import safe_write
+from kinwave.md import h5md
 
 # Length and time units, in Angstrom and ps.
 LENGTH = {"m": 1e10, "cm": 1e8, "mm": 1e7, "um": 1e4, "nm": 10.0, "Angstrom": 1.0, "A": 1.0, "angstrom": 1.0}
@@ -69,7 +74,7 @@ def _thickness(src: h5py.File, given: float | None, source: Path) -> float:
         if not (isinstance(given, (int, float)) and np.isfinite(given) and given > 0):
             raise ExportError(f"thickness must be a finite number > 0 (source length unit), got {given!r}")
         return float(given)
-    a = src["parameters"].attrs.get("a") if "parameters" in src else None
+    a = src[h5md.PARAMETERS].attrs.get("a") if h5md.PARAMETERS in src else None
     if a is None:
         raise ExportError(f"{source}: no /parameters attribute 'a' (disc radius) to make the slab "
                           f"one diameter thick; give the thickness (kinwave export --thickness)")
@@ -104,18 +109,17 @@ def export_for_mdanalysis(source: str | os.PathLike[str], target: str | os.PathL
     if src_p.resolve() == dst_p.resolve():
         raise ExportError(f"target {dst_p} is the source itself")
     with h5py.File(src_p, "r") as src, safe_write.atomic_path(dst_p) as tmp, h5py.File(tmp, "w") as dst:
-        if "particles" not in src or not len(src["particles"]):
-            raise ExportError(f"{src_p}: no /particles group, not an H5MD trajectory")
+        if h5md.PARTICLES not in src or not len(src[h5md.PARTICLES]):
+            raise ExportError(f"{src_p}: no /{h5md.PARTICLES} group, not an H5MD trajectory")
         for key, val in src.attrs.items():
             dst.attrs[key] = val
-        author = src["h5md/author"].attrs.get("name", "unknown") if "h5md/author" in src else "unknown"
-        h5md_meta.write_header(dst, author=author, creator="kinwave export")
-        if "parameters" in src:
-            src.copy(src["parameters"], dst, "parameters")
+        h5md.write_header(dst, author=h5md.author(src), creator="kinwave export")
+        if h5md.PARAMETERS in src:
+            src.copy(src[h5md.PARAMETERS], dst, h5md.PARAMETERS)
         slab = _thickness(src, thickness, src_p)
-        for i, name in enumerate(src["particles"]):
-            _export_group(src["particles"][name], dst.create_group(f"particles/{'trajectory' if i == 0 else name}"),
-                          slab, src_p)
+        for i, name in enumerate(src[h5md.PARTICLES]):
+            _export_group(src[h5md.PARTICLES][name],
+                          dst.create_group(f"{h5md.PARTICLES}/{'trajectory' if i == 0 else name}"), slab, src_p)
     return dst_p
 
 
