@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -99,3 +100,30 @@ def test_frames_beyond_the_buffer_are_written_in_order(tmp_path: Path) -> None:
     np.testing.assert_array_equal(back.times, np.arange(frames) * 5e-3)
     np.testing.assert_array_equal(back.positions, pos.astype(np.float32))
     np.testing.assert_array_equal(back.velocities, vel.astype(np.float32))
+
+
+def test_reader_gives_shape_box_and_parameters_without_the_frames(tmp_path: Path) -> None:
+    path = tmp_path / "t.h5"
+    traj = _write(path, complete=True)
+    assert h5md.frame_shape(path) == traj.positions.shape[:2] == (11, traj.positions.shape[1])
+    np.testing.assert_array_equal(h5md.box_edges(path), [1.0, 3.0])
+    assert h5md.parameters(path) == {"rho0": 20.0, "dt": 5e-5}
+    with h5py.File(path, "r") as fh:
+        names = []
+        fh.visit(names.append)
+        assert set(h5md.DATASETS) <= set(names) and h5md.is_trajectory(names)
+    with h5py.File(path, "a") as fh:
+        del fh["parameters"]
+    assert h5md.parameters(path) == {}  # a file without /parameters has none, not an error
+    assert not h5md.is_trajectory(["time", "count", "velocity"])  # a fields file
+
+
+def test_only_the_h5md_modules_spell_the_layout() -> None:
+    """The trajectory layout is read and written through kinwave.md.h5md (and, for MDAnalysis's
+    form of it, kinwave.md.h5md_export): no other module of the package names its groups."""
+    src = ROOT / "src" / "kinwave"
+    owners = {src / "md" / "h5md.py", src / "md" / "h5md_export.py"}
+    path_in_a_string = re.compile(r"""["']/?(particles|h5md|parameters)["'/]|particles/tube""")
+    spelled = [str(p.relative_to(src)) for p in sorted(src.rglob("*.py"))
+               if p not in owners and path_in_a_string.search(p.read_text())]
+    assert spelled == []
