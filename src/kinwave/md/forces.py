@@ -186,21 +186,31 @@ def compact_touching(x: np.ndarray, owner: np.ndarray, idx: np.ndarray, lo: int,
 
 
 @numba.njit(**KERNEL)
+def finish_disc(i: int, xi: float, vxi: float, vyi: float, fx: float, fy: float, sums: np.ndarray,
+                p: np.ndarray, acc: np.ndarray) -> float:
+    """Disc i of the half-list kernels once all its pairs are summed: its own pairs' sum (``fx``,
+    ``fy``) with the walls, the pairs-naming-i sum ``sums[i, 2:]`` (set back to zero) and gravity
+    into ``acc[i]``; returns its wall overlap."""
+    px, py, dw, _ = wall_forces(xi, vxi, vyi, p[P_A], p[P_W], p[P_KN], p[P_GN], p[P_GS],
+                                p[P_MEW] * p[P_M])
+    m = p[P_M]
+    acc[i, 0] = (sums[i, 2] + (fx + px)) / m
+    acc[i, 1] = (sums[i, 3] + (fy + py)) / m - p[P_G]
+    sums[i, 2] = 0.0
+    sums[i, 3] = 0.0
+    return dw
+
+
+@numba.njit(**KERNEL)
 def finish_discs(lo: int, hi: int, x: np.ndarray, v: np.ndarray, sums: np.ndarray, p: np.ndarray,
                  acc: np.ndarray) -> float:
-    """The last pass of the half-list kernels for discs ``lo`` .. ``hi - 1``: the walls, the pair
-    sums and gravity into ``acc``, ``sums`` set back to zero; returns the largest wall overlap."""
-    W, g, a, m = p[P_W], p[P_G], p[P_A], p[P_M]
-    kn, gn, gs = p[P_KN], p[P_GN], p[P_GS]
-    mw = p[P_MEW] * m
+    """The last pass of the half-list kernels for discs ``lo`` .. ``hi - 1``
+    (:func:`finish_disc`), ``sums`` set back to zero; returns the largest wall overlap."""
     most = 0.0
     for i in range(lo, hi):
-        px, py, dw, _ = wall_forces(x[i, 0], v[i, 0], v[i, 1], a, W, kn, gn, gs, mw)
-        most = max(most, dw)
-        acc[i, 0] = (sums[i, 2] + (sums[i, 0] + px)) / m
-        acc[i, 1] = (sums[i, 3] + (sums[i, 1] + py)) / m - g
-        for c in range(4):
-            sums[i, c] = 0.0
+        most = max(most, finish_disc(i, x[i, 0], v[i, 0], v[i, 1], sums[i, 0], sums[i, 1], sums, p, acc))
+        sums[i, 0] = 0.0
+        sums[i, 1] = 0.0
     return most
 
 
@@ -250,8 +260,9 @@ def accelerations_half_csr(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: n
     their neighbours with "skip if not touching" is a coin toss per pair in a dense flow:
     mispredicted, it made that loop up to 1.5x slower on large or freshly started tubes (docs/md.md).
     Below ``PREDICTABLE_BELOW`` discs the processor's branch predictor learns the whole tube's
-    contact pattern, and that loop (passes 1 and 2 in one, the same sums in the same order) is
-    ~10 % faster than the compaction (kernel alone, N = 375; equal at N = 3,750).
+    contact pattern, and that loop is faster than the compaction: all three passes in one, the
+    same sums in the same order (disc i's own pairs summed in registers, and disc i finished at the
+    end of its row, when every pair (h, i), h < i, has been added).
 
     The sums stay independent of when the list was built: disc i gets the forces of the pairs
     (h, i), h < i, in increasing h, then of its own pairs (i, j) in increasing j plus the walls;
@@ -266,16 +277,25 @@ def accelerations_half_csr(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: n
     kn, gn, gs = p[P_KN], p[P_GN], p[P_GS]
     most = 0.0
     if n < PREDICTABLE_BELOW:  # the branch predictor learns a small tube's contacts: skip branches
+        walls = 0.0
         for i in range(n):
+            xi, yi, vxi, vyi = x[i, 0], x[i, 1], v[i, 0], v[i, 1]
+            fx = 0.0  # disc i's own pairs' sum, sums[i, :2] of the compaction path, in registers
+            fy = 0.0
             for k in range(off[i], off[i + 1]):
                 j = idx[k]
-                px, py, delta = contact(x[i, 0] - x[j, 0], x[i, 1] - x[j, 1], v[i, 0] - v[j, 0],
-                                        v[i, 1] - v[j, 1], L, d, kn, gn, gs, me)
+                px, py, delta = contact(xi - x[j, 0], yi - x[j, 1], vxi - v[j, 0], vyi - v[j, 1], L, d,
+                                        kn, gn, gs, me)
                 if delta <= 0.0:
                     continue
-                add_pair(sums, i, j, px, py)
+                fx += px
+                fy += py
+                sums[j, 2] -= px
+                sums[j, 3] -= py
                 most = max(most, delta)
-        return max(most, finish_discs(0, n, x, v, sums, p, acc))
+            # every pair (h, i), h < i, is summed by now: disc i is finished
+            walls = max(walls, finish_disc(i, xi, vxi, vyi, fx, fy, sums, p, acc))
+        return max(most, walls)
     end = compact_touching(x, owner, idx, 0, off[n], L, d * d, touch_i, touch_j)
     for t in range(end):
         i = touch_i[t]
