@@ -282,8 +282,8 @@ def accelerations_half_csr(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: n
             xi, yi, vxi, vyi = x[i, 0], x[i, 1], v[i, 0], v[i, 1]
             fx = 0.0  # disc i's own pairs' sum, sums[i, :2] of the compaction path, in registers
             fy = 0.0
-            for k in range(off[i], off[i + 1]):
-                j = idx[k]
+            for k in range(np.uint64(off[i]), np.uint64(off[i + 1])):
+                j = np.uint64(idx[k])  # unsigned indices: no test for a negative index a load
                 px, py, delta = contact(xi - x[j, 0], yi - x[j, 1], vxi - v[j, 0], vyi - v[j, 1], L, d,
                                         kn, gn, gs, me)
                 if delta <= 0.0:
