@@ -174,28 +174,35 @@ def compact_touching(x: np.ndarray, owner: np.ndarray, idx: np.ndarray, lo: int,
     branch-free compaction: every pair is written, the count advances only for a contact). Returns
     the index after the last contact."""
     t = lo
-    for k in range(lo, hi):
-        i = owner[k]
-        j = idx[k]
+    for k in range(np.uint64(lo), np.uint64(hi)):  # unsigned indices: no negative-index test a load
+        i = np.uint64(owner[k])
+        j = np.uint64(idx[k])
         dx = x[i, 0] - x[j, 0]
         dy = min_image(x[i, 1] - x[j, 1], length)
-        touch_i[t] = i
-        touch_j[t] = j
+        touch_i[np.uint64(t)] = i
+        touch_j[np.uint64(t)] = j
         t += dx * dx + dy * dy < d2
     return t
 
 
 @numba.njit(**KERNEL)
+def wall_params(p: np.ndarray) -> tuple[float, float, float, float, float, float, float, float]:
+    """What :func:`finish_disc` takes of ``p``, read once before a loop over discs (the loop's stores
+    could alias ``p``, so reads inside it would be repeated for every disc): a, W, k_n, gamma_n,
+    gamma_s, the m_e of a wall contact, m and g."""
+    return p[P_A], p[P_W], p[P_KN], p[P_GN], p[P_GS], p[P_MEW] * p[P_M], p[P_M], p[P_G]
+
+
+@numba.njit(**KERNEL)
 def finish_disc(i: int, xi: float, vxi: float, vyi: float, fx: float, fy: float, sums: np.ndarray,
-                p: np.ndarray, acc: np.ndarray) -> float:
+                wp: tuple, acc: np.ndarray) -> float:
     """Disc i of the half-list kernels once all its pairs are summed: its own pairs' sum (``fx``,
     ``fy``) with the walls, the pairs-naming-i sum ``sums[i, 2:]`` (set back to zero) and gravity
-    into ``acc[i]``; returns its wall overlap."""
-    px, py, dw, _ = wall_forces(xi, vxi, vyi, p[P_A], p[P_W], p[P_KN], p[P_GN], p[P_GS],
-                                p[P_MEW] * p[P_M])
-    m = p[P_M]
+    into ``acc[i]`` (``wp``: :func:`wall_params`); returns its wall overlap."""
+    a, W, kn, gn, gs, mw, m, g = wp
+    px, py, dw, _ = wall_forces(xi, vxi, vyi, a, W, kn, gn, gs, mw)
     acc[i, 0] = (sums[i, 2] + (fx + px)) / m
-    acc[i, 1] = (sums[i, 3] + (fy + py)) / m - p[P_G]
+    acc[i, 1] = (sums[i, 3] + (fy + py)) / m - g
     sums[i, 2] = 0.0
     sums[i, 3] = 0.0
     return dw
@@ -206,9 +213,10 @@ def finish_discs(lo: int, hi: int, x: np.ndarray, v: np.ndarray, sums: np.ndarra
                  acc: np.ndarray) -> float:
     """The last pass of the half-list kernels for discs ``lo`` .. ``hi - 1``
     (:func:`finish_disc`), ``sums`` set back to zero; returns the largest wall overlap."""
+    wp = wall_params(p)
     most = 0.0
     for i in range(lo, hi):
-        most = max(most, finish_disc(i, x[i, 0], v[i, 0], v[i, 1], sums[i, 0], sums[i, 1], sums, p, acc))
+        most = max(most, finish_disc(i, x[i, 0], v[i, 0], v[i, 1], sums[i, 0], sums[i, 1], sums, wp, acc))
         sums[i, 0] = 0.0
         sums[i, 1] = 0.0
     return most
@@ -278,6 +286,7 @@ def accelerations_half_csr(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: n
     most = 0.0
     if n < PREDICTABLE_BELOW:  # the branch predictor learns a small tube's contacts: skip branches
         walls = 0.0
+        wp = wall_params(p)
         for i in range(n):
             xi, yi, vxi, vyi = x[i, 0], x[i, 1], v[i, 0], v[i, 1]
             fx = 0.0  # disc i's own pairs' sum, sums[i, :2] of the compaction path, in registers
@@ -294,12 +303,12 @@ def accelerations_half_csr(x: np.ndarray, v: np.ndarray, off: np.ndarray, idx: n
                 sums[j, 3] -= py
                 most = max(most, delta)
             # every pair (h, i), h < i, is summed by now: disc i is finished
-            walls = max(walls, finish_disc(i, xi, vxi, vyi, fx, fy, sums, p, acc))
+            walls = max(walls, finish_disc(i, xi, vxi, vyi, fx, fy, sums, wp, acc))
         return max(most, walls)
     end = compact_touching(x, owner, idx, 0, off[n], L, d * d, touch_i, touch_j)
-    for t in range(end):
-        i = touch_i[t]
-        j = touch_j[t]
+    for t in range(np.uint64(end)):
+        i = np.uint64(touch_i[t])
+        j = np.uint64(touch_j[t])
         px, py, delta = contact(x[i, 0] - x[j, 0], x[i, 1] - x[j, 1], v[i, 0] - v[j, 0],
                                 v[i, 1] - v[j, 1], L, d, kn, gn, gs, me)
         add_pair(sums, i, j, px, py)
