@@ -23,7 +23,7 @@ from kinwave.io import catalog, provenance
 from kinwave.io.config_check import SEED_MAX, ConfigError
 from kinwave.md import h5md, run_config, step_limits
 from kinwave.pipeline import stage_wrapper
-from kinwave.pipeline.cli import main as cli_main
+from kinwave.cli import main as cli_main
 
 ROOT = Path(__file__).resolve().parents[1]
 

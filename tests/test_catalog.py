@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 
 from kinwave.io import catalog, provenance, safe_write
-from kinwave.pipeline.cli import main as cli_main
+from kinwave.cli import main as cli_main
 
 
 @pytest.fixture()

@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 
 from kinwave.io import catalog, safe_write
-from kinwave.pipeline.cli import main as cli_main
+from kinwave.cli import main as cli_main
 
 intake = pytest.importorskip("intake", minversion="2")
 

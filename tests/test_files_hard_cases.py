@@ -20,7 +20,7 @@ from hypothesis import strategies as st
 
 from kinwave.io import catalog
 from kinwave.io.hdf5_check import HDF5FileError, check_hdf5
-from kinwave.pipeline.cli import main as cli_main
+from kinwave.cli import main as cli_main
 
 
 def write_field(path: Path) -> Path:

@@ -11,7 +11,7 @@ from kinwave.io import provenance
 from kinwave.md.h5md_export import ExportError, export_for_mdanalysis
 from kinwave.md import h5md
 from kinwave.md.state import State
-from kinwave.pipeline.cli import main as cli_main
+from kinwave.cli import main as cli_main
 
 mda = pytest.importorskip("MDAnalysis", minversion="2.11")
 pyh5md = pytest.importorskip("pyh5md")

@@ -13,7 +13,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def test_bench_prints_json_lines():
     env = dict(os.environ)
-    proc = subprocess.run([sys.executable, "-m", "kinwave.pipeline.cli", "bench", "interfaces", "--sizes", "1e3,4e3",
+    proc = subprocess.run([sys.executable, "-m", "kinwave.cli", "bench", "interfaces", "--sizes", "1e3,4e3",
                            "--repeats", "1"], cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-2000:]
     rows = [json.loads(line) for line in proc.stdout.splitlines()]

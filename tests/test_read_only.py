@@ -38,7 +38,7 @@ def test_a_read_only_output_folder_stops_the_stage_at_its_start_and_keeps_the_re
     out = tmp_path / "out"
     first = _run([f"out_dir={out}", f"figures_dir={out}"], tmp_path)
     assert first.returncode == 0, first.stderr[-3000:]
-    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    before = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
     out.chmod(0o555)
     try:
         again = _run([f"out_dir={out}", f"figures_dir={out}", "seed=1"], tmp_path, unprivileged=True)
@@ -48,7 +48,7 @@ def test_a_read_only_output_folder_stops_the_stage_at_its_start_and_keeps_the_re
     last = again.stderr.strip().splitlines()[-1]
     assert f"output folder {out} is not writable: Permission denied" in last, last
     assert "Traceback" not in again.stderr and "march" not in again.stderr   # nothing was computed
-    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()} == before
 
 
 def test_an_output_folder_below_a_file_is_refused_naming_it(tmp_path):

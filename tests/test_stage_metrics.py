@@ -41,8 +41,9 @@ def test_paths_pick_numbers_and_a_star_every_key():
     try:
         assert stage_metrics.headline("toy", summary) == {
             "fit.R": 34.5, "fit.R_err": None, "rows.rho0=10.0.U": -21.9, "rows.rho0=15.0.U": 3}
+        assert stage_metrics.headline("toy", {"fit": {}, "rows": {}}) == {"fit.R": None, "fit.R_err": None}
         with pytest.raises(ValueError, match=r"fit/R.*no fit\.R"):
-            stage_metrics.headline("toy", {"fit": {}, "rows": {}})
+            stage_metrics.headline("toy", {"fit": {}, "rows": {}}, complete=True)
         with pytest.raises(ValueError, match=r"rows\.rho0=1\.U is 'fast', not a number"):
             stage_metrics.headline("toy", {"fit": {"R": 1.0, "R_err": 1.0}, "rows": {"rho0=1": {"U": "fast"}}})
     finally:
@@ -56,7 +57,7 @@ def test_keyed_names_rows_by_their_value():
 
 @pytest.mark.parametrize("stage", sorted(stage_metrics.HEADLINES))
 def test_headline_resolves_on_the_stages_last_summary(stage):
-    metrics = stage_metrics.headline(stage, _committed_summary(stage))
+    metrics = stage_metrics.headline(stage, _committed_summary(stage), complete=True)
     assert 3 <= len(metrics) <= 20  # a handful, not every leaf
     assert all(v is None or (isinstance(v, (int, float)) and math.isfinite(v)) for v in metrics.values())
     assert any(v is not None for v in metrics.values())

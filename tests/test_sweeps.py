@@ -26,7 +26,7 @@ import pytest
 from hydra import compose, initialize_config_dir
 
 from kinwave.io import catalog
-from kinwave.pipeline.cli import main as cli_main
+from kinwave.cli import main as cli_main
 
 ROOT = Path(__file__).resolve().parents[1]
 STAGE = "interfaces"
@@ -76,7 +76,7 @@ def jobs(grid: dict[str, list[int]] = GRID) -> list[dict[str, int]]:
 def check_one_registered_output_per_job(root: Path, grid: dict[str, list[int]] = GRID) -> None:
     for job in jobs(grid):
         job_dir = root / "data" / "runs" / STAGE / ",".join(f"{k}={v}" for k, v in job.items())
-        outputs = [p for p in job_dir.iterdir() if not p.name.endswith(catalog.INDEX_SUFFIX)]
+        outputs = [p for p in job_dir.rglob("*") if p.is_file() and not p.name.endswith(catalog.INDEX_SUFFIX)]
         assert outputs, f"job {job} wrote nothing in {job_dir}"
         for out in outputs:
             entry = catalog.entry_for(out, root)
@@ -85,7 +85,7 @@ def check_one_registered_output_per_job(root: Path, grid: dict[str, list[int]] =
             assert entry["sha256"] == catalog.sha256_of(out)
             assert {k: entry["config"][k] for k in job} == job
             assert entry["seed"] == job["seed"]
-            assert not any(p.name.startswith(f".{out.name}.tmp") for p in job_dir.iterdir())
+            assert not any(p.name.startswith(f".{out.name}.tmp") for p in out.parent.iterdir())
     # the catalogue answers across the sweep
     for job in jobs(grid):
         where = {k: str(v) for k, v in job.items()}

@@ -204,7 +204,7 @@ def catalog_copies(work: Path) -> Outcome:
     entry = catalog.register(traj, stage="md_run", config={}, seed=0, root=root)
     shutil.copytree(root / "data" / "a", root / "data" / "b")
     (root / "data" / "b" / "t.h5").unlink()
-    res = subprocess.run([sys.executable, "-m", "kinwave.pipeline.cli", "catalog", "--root", str(root), "show",
+    res = subprocess.run([sys.executable, "-m", "kinwave.cli", "catalog", "--root", str(root), "show",
                           entry["id"]], capture_output=True, text=True, env=env(), timeout=300)
     try:
         shown = {c["path"]: c["status"] for c in json.loads(res.stdout).get("copies", [])}

@@ -55,24 +55,33 @@ def _as_json(obj: Any) -> Any:
     return json.loads(json.dumps(safe_write.nan_to_none(obj)))
 
 
-def _pick(node: Any, parts: list[str], name: list[str], path: str) -> Iterable[tuple[str, Any]]:
+def _pick(node: Any, parts: list[str], name: list[str], path: str, complete: bool) -> Iterable[tuple[str, Any]]:
     if not parts:
         if node is not None and (isinstance(node, bool) or not isinstance(node, (int, float))):
             raise ValueError(f"headline metric {path}: {'.'.join(name)} is {node!r}, not a number")
         yield ".".join(name), node
         return
     head, rest = parts[0], parts[1:]
-    if not isinstance(node, Mapping) or (head != "*" and head not in node):
-        raise ValueError(f"headline metric {path}: the summary has no {'.'.join(name + [head])}")
+    if head != "*" and not (isinstance(node, Mapping) and head in node):
+        if complete:
+            raise ValueError(f"headline metric {path}: the summary has no {'.'.join(name + [head])}")
+        # a reduced scene's summary may lack a part (e.g. no paper scene among its settings): null,
+        # as JSON holds a number not measured (tests/test_stage_metrics.py checks with complete=True
+        # that the full pipeline's committed summaries hold every path)
+        yield ".".join(name + parts), None
+        return
+    if not isinstance(node, Mapping):
+        raise ValueError(f"headline metric {path}: {'.'.join(name)} is {node!r}, not a table of values")
     for key in (node if head == "*" else [head]):
-        yield from _pick(node[key], rest, name + [key], path)
+        yield from _pick(node[key], rest, name + [key], path, complete)
 
 
-def headline(stage: str, summary: Any) -> dict[str, float | None]:
-    """The flat ``{name: number}`` of ``stage``'s headline paths in ``summary`` (ValueError naming
-    the path if the summary lacks one or holds something else than a number or null there)."""
+def headline(stage: str, summary: Any, *, complete: bool = False) -> dict[str, float | None]:
+    """The flat ``{name: number}`` of ``stage``'s headline paths in ``summary``: null where the
+    summary lacks a path (a reduced scene; with ``complete``, ValueError), ValueError naming the path
+    where it holds something else than a number or null."""
     data = _as_json(summary)
-    return {name: value for path in HEADLINES[stage] for name, value in _pick(data, path.split("/"), [], path)}
+    return {name: value for path in HEADLINES[stage] for name, value in _pick(data, path.split("/"), [], path, complete)}
 
 
 def keyed(rows: Iterable[Mapping[str, Any]], key: str) -> dict[str, Mapping[str, Any]]:

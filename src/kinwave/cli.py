@@ -11,6 +11,9 @@
 A CONDITION is KEY OP VALUE, OP one of = == != < <= > >= in: stage=interfaces 'n0>1000'
 'seed in 0,1,2' (quote it for the shell). The catalogue commands work from anywhere inside the
 repository (they walk up to the folder holding dvc.yaml) and refuse outside it.
+
+The command dispatches to every part of the package (the catalogue in io, the export in md, the
+benchmarks of md and interfaces), so it sits above them all, at the package's top level.
 """
 
 from __future__ import annotations
