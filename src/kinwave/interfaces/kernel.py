@@ -70,6 +70,9 @@ BYTES_PER_INTERFACE = 8 * REC
 TIER_FRACTION = 8
 # Collapse times sampled per pass to place the next horizon (spread along the ring)
 HORIZON_SAMPLES = 4096
+# Before a pass, the live records are moved together when they fill less than 1/COMPACT_BELOW of
+# the slots in use
+COMPACT_BELOW = 2
 
 
 def new_state(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -306,6 +309,35 @@ def _next_tier(rf, ri, fx, head, alive, wrap, length, lower, upper, t_end, hf, s
 
 
 @numba.njit(cache=True)
+def _compact(rf, ri, span, alive, wrap, ids, jv, dv):
+    """Move the ``alive`` live records among slots 0 .. span - 1 to slots 0 .. alive - 1, keeping
+    their order, and relink them as the ring 0, 1, .., alive - 1 (head 0). The ring runs in
+    ascending slot order from its head, the lowest live slot, so each record moves down (or stays)
+    and no value changes: the run's arithmetic is the same, and the events and the records the
+    passes walk become neighbours in memory. ``ids`` (the original index of each slot, empty when
+    not kept) and a user flux's tables ``jv``, ``dv`` move along. Returns the new slot of ``wrap``."""
+    i = 0
+    moved_wrap = 0
+    for k in range(span):
+        if ri[2 * REC * k + NXT] < 0:
+            continue
+        if k == wrap:
+            moved_wrap = i
+        for q in range(REC - 1):
+            rf[REC * i + q] = rf[REC * k + q]
+        if ids.size:
+            ids[i] = ids[k]
+        if jv.size:
+            jv[i] = jv[k]
+            dv[i] = dv[k]
+        i += 1
+    for i in range(alive):
+        ri[2 * REC * i + NXT] = i + 1 if i + 1 < alive else 0
+        ri[2 * REC * i + PRV] = i - 1 if i > 0 else alive - 1
+    return moved_wrap
+
+
+@numba.njit(cache=True)
 def _ring_jump_sum(head, rf, ri):
     """sum over the ring of |rho_k - rho_next(k)|, summed afresh."""
     total = 0.0
@@ -420,6 +452,8 @@ def run_events(rf, fx, length, times, want_snapshots, diagnostics):
     alive = n
     resum_at = n // 2
     head = 0
+    span = n  # the records in use are slots 0 .. span - 1
+    ids = np.arange(n if diagnostics else 0, dtype=np.int32)  # the original index of each slot
     removed = 0
     t_last = 0.0
     it = 0
@@ -431,6 +465,10 @@ def run_events(rf, fx, length, times, want_snapshots, diagnostics):
             if size == 0:
                 if horizon >= t_end:
                     break
+                if alive <= span // COMPACT_BELOW:
+                    wrap = _compact(rf, ri, span, alive, wrap, ids, fx[0], fx[1])
+                    span = alive
+                    head = 0
                 hf, size, after, later = _next_tier(rf, ri, fx, head, alive, wrap, length, horizon, upcoming,
                                                     t_end, hf, sample)
                 hi = hf.view(np.int64)
@@ -498,7 +536,7 @@ def run_events(rf, fx, length, times, want_snapshots, diagnostics):
             ri[2 * REC * r_ + NXT] = -1
             if diagnostics:
                 ev_t[removed] = t
-                ev_k[removed] = r_
+                ev_k[removed] = ids[r_]
             removed += 1
             alive -= 1
             if r_ == head:
