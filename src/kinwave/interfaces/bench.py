@@ -8,18 +8,27 @@ N0 log N0 relative to the smallest size (O(N log N) means that ratio stays ~1; m
 misses make it creep up). Budgets: 1.5 s at N0 = 10^6, 10 s at 10^7; each row gives
 budget / median (>= 1 within budget) and the peak resident memory per interface.
 
-    kinwave bench interfaces [--sizes 1e4,1e5,1e6,1e7] [--repeats 3]
+``--baseline COMMIT`` measures a former kernel in the same run: that commit's ``src/`` is unpacked
+(``git archive``) into a temporary folder, and for each size one process of it and one of this
+checkout run seed 0 in turn, ``--repeats`` times; the row gains the medians of both
+(``baseline_median_s``, ``same_run_median_s``) and ``speedup`` = baseline / this.
+
+    kinwave bench interfaces [--sizes 1e4,1e5,1e6,1e7] [--repeats 3] [--baseline COMMIT]
 """
 
 from __future__ import annotations
 
 import argparse
+import io
 import json
 import os
 import resource
 import subprocess
 import sys
+import tarfile
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -55,11 +64,43 @@ def _one_size(n0: int, repeats: int) -> dict[str, object]:
     return row
 
 
+def _run_single(size: int, repeats: int, pythonpath: str | None = None) -> dict[str, object]:
+    """One size measured in a fresh process (of the kinwave on ``pythonpath`` when given)."""
+    env = dict(os.environ)
+    if pythonpath is not None:
+        env["PYTHONPATH"] = pythonpath
+    proc = subprocess.run([sys.executable, "-m", "kinwave.interfaces.bench", "--single", str(size),
+                           "--repeats", str(repeats)], capture_output=True, text=True, check=True, env=env)
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def _unpacked_source(commit: str, into: str) -> str:
+    """``src/`` of ``commit`` of this repository unpacked into ``into``; returns its path."""
+    root = Path(__file__).resolve().parents[3]
+    archive = subprocess.run(["git", "-C", str(root), "archive", "--format=tar", commit, "src"],
+                             capture_output=True, check=True).stdout
+    with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
+        tar.extractall(into, filter="data")
+    return str(Path(into) / "src")
+
+
+def _same_run(size: int, repeats: int, baseline_src: str) -> dict[str, object]:
+    """Medians of ``repeats`` alternating runs of seed 0: the baseline's process, then this one's."""
+    base, ours = [], []
+    for _ in range(repeats):
+        base.append(float(_run_single(size, 1, baseline_src)["median_s"]))
+        ours.append(float(_run_single(size, 1)["median_s"]))
+    b, o = float(np.median(base)), float(np.median(ours))
+    return {"baseline_seconds": base, "same_run_seconds": ours, "baseline_median_s": b,
+            "same_run_median_s": o, "speedup": b / o}
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="kinwave bench interfaces", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--sizes", default="1e4,1e5,1e6,1e7", help="comma-separated N0 values")
     parser.add_argument("--repeats", type=int, default=3, help="runs per size (the median is reported)")
+    parser.add_argument("--baseline", help="a git commit whose kernel runs beside this one in the same run")
     parser.add_argument("--single", type=float, help=argparse.SUPPRESS)  # internal: one size, this process
     args = parser.parse_args(argv)
     if args.repeats < 1:
@@ -67,15 +108,18 @@ def main(argv: list[str] | None = None) -> int:
     if args.single is not None:
         print(json.dumps(_one_size(int(args.single), args.repeats)), flush=True)
         return 0
+    sizes = [int(float(s)) for s in args.sizes.split(",")]
+    if min(sizes) < 100:
+        raise SystemExit(f"--sizes: each N0 must be >= 100, got {min(sizes)}")
     rows = []
-    for size in (int(float(s)) for s in args.sizes.split(",")):
-        if size < 100:
-            raise SystemExit(f"--sizes: each N0 must be >= 100, got {size}")
-        proc = subprocess.run([sys.executable, "-m", "kinwave.interfaces.bench", "--single", str(size),
-                               "--repeats", str(args.repeats)], capture_output=True, text=True, check=True)
-        row = json.loads(proc.stdout.strip().splitlines()[-1])
-        print(json.dumps(row), flush=True)
-        rows.append(row)
+    with tempfile.TemporaryDirectory() as tmp:
+        baseline_src = _unpacked_source(args.baseline, tmp) if args.baseline else None
+        for size in sizes:
+            row = _run_single(size, args.repeats)
+            if baseline_src is not None:
+                row.update(_same_run(size, args.repeats, baseline_src))
+            print(json.dumps(row), flush=True)
+            rows.append(row)
     n = np.array([r["n0"] for r in rows], dtype=float)
     t = np.array([r["median_s"] for r in rows])
     per_nlogn = t / (n * np.log(n))
@@ -85,6 +129,7 @@ def main(argv: list[str] | None = None) -> int:
         "time_per_nlogn_relative_to_smallest": {str(int(k)): float(v / per_nlogn[0]) for k, v in zip(n, per_nlogn)},
         "rss_bytes_per_interface_at_largest": rows[-1]["rss_growth_bytes_per_interface"],
         "all_within_budget": all(r.get("within_budget", True) for r in rows),
+        "speedup_against_baseline": {str(r["n0"]): r["speedup"] for r in rows if "speedup" in r} or None,
         "note": "one core; the machine may be shared (see loadavg_1min per row)",
     }
     print(json.dumps(summary), flush=True)

@@ -1,6 +1,8 @@
 """The compiled event loop of the interacting-kinetic-wave model (Lee & Leibig 1994, last third).
 
-Plain arrays only; nothing here knows of files, configs or random numbers.
+Plain arrays only; nothing here knows of files, configs or random numbers. One cohesive kernel:
+the record layout, the flux and velocity it derives, the horizon heap and the passes that fill it
+share one layout and are inlined into one loop, so they stay in one module.
 
 State. Interface ``k`` is the left boundary of region ``k``; the ring of surviving interfaces is a
 doubly linked list (``NXT``/``PRV``) over the original indices, in ascending index order (a
@@ -34,6 +36,12 @@ stale. A heap entry is current iff its region is alive and its recomputed collap
 the entry's (stale ones are skipped when they surface; a duplicate of a current entry is
 harmless, the first one swallows the region). Events come out in time order, the order in which
 they happen.
+
+Compaction. Before a pass, when the live records fill less than 1/``COMPACT_BELOW`` of the slots
+in use, they are moved together in their order (the ring runs in ascending slot order from its
+head, the lowest live slot) and relinked as 0, 1, ..; values are copied, never recomputed, so the
+results keep their bits, and the pass and the events read neighbouring records instead of
+chasing links across the whole array. The heap is empty then, so no key needs renaming.
 
 The contrast's numerator, sum |rho_k - rho_{k+1}|, is kept as a running sum updated at each
 collision and summed afresh each time N has halved, which bounds its round-off drift.
