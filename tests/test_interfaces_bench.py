@@ -28,7 +28,7 @@ def test_bench_prints_json_lines():
 def test_baseline_runs_a_commits_kernel_beside_this_one():
     """--baseline HEAD: the committed kernel, unpacked from git, timed in turn with this checkout's;
     both run the same seed, so both ran to the end and the speedup is their ratio of medians."""
-    proc = subprocess.run([sys.executable, "-m", "kinwave.pipeline.cli", "bench", "interfaces", "--sizes", "1e3",
+    proc = subprocess.run([sys.executable, "-m", "kinwave.cli", "bench", "interfaces", "--sizes", "1e3",
                            "--repeats", "1", "--baseline", "HEAD"], cwd=ROOT, capture_output=True, text=True,
                           timeout=600)
     assert proc.returncode == 0, proc.stderr[-2000:]
