@@ -21,7 +21,7 @@ from kinwave.continuum.closure import (
     uniform_velocity,
 )
 from kinwave.continuum.stability import TubeModel, kinetic_speed_zero
-from kinwave.continuum.study import zero_and_slope
+from kinwave.continuum.wave_speed import zero_and_slope
 
 G, W = 981.0, 1.0
 RHO_B = 1.0 / (np.pi * 0.1**2)

@@ -12,17 +12,10 @@ from test_bagnold_stage import TRUE_A, TRUE_PMAX, write_inputs
 from kinwave.continuum.calibration import bagnold_shape, fit_prefactor
 from kinwave.continuum.closure import bagnold_closure, kinetic_wave_speed, uniform_flux
 from kinwave.continuum.stability import TubeModel, bagnold_critical_packing, dispersion_relation
-from kinwave.continuum.study import (
-    WAVE_VELOCITY_COLUMNS,
-    MDFluxCurve,
-    closure_stability,
-    eq7_check,
-    load_flux_curve,
-    load_wave_velocity,
-    run,
-    wave_speed_comparison,
-    wave_speed_table,
-)
+from kinwave.continuum.inputs import WAVE_VELOCITY_COLUMNS, MDFluxCurve, load_flux_curve, load_wave_velocity
+from kinwave.continuum.stability_study import closure_stability
+from kinwave.continuum.study import run
+from kinwave.continuum.wave_speed import eq7_check, wave_speed_comparison, wave_speed_table
 
 G, W, D = 981.0, 1.0, 0.2
 RHO_B = 1.0 / (np.pi * 0.1**2)
