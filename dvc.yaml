@@ -677,6 +677,7 @@ stages:
       - src/kinwave/io
       - src/kinwave/pipeline
       - src/kinwave/publish
+      - src/kinwave/render
       - paper_figures/interfaces.json
       - paper_figures/flux_density.json
       - paper_figures/wave_velocity.csv

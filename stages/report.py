@@ -1,6 +1,6 @@
 """Stage `report`: paper_figures/REPORT.md, REPORT.html and REPORT.json: a summary generated from the
 outputs (kinwave.publish.summary), then the paper's numbers beside ours with verdicts, from the rows
-declared in conf/report.yaml (see kinwave.publish.report; the page: kinwave.publish.page), by the one rule of conf/verdict.yaml. Last
+declared in conf/report.yaml (see kinwave.publish.report; the page: kinwave.render.report_page), by the one rule of conf/verdict.yaml. Last
 stage of the pipeline: it reads the other stages' outputs and their catalogue sidecars, computes
 nothing else.
 
@@ -19,7 +19,8 @@ from kinwave.pipeline.stage_wrapper import Outputs, project_root, stage
 
 @stage("report")
 def main(cfg: DictConfig, out: Outputs) -> None:
-    from kinwave.publish import page, report, summary
+    from kinwave.publish import report, summary
+    from kinwave.render import report_page as page
 
     root, figs, sigma = project_root(), Path(cfg.figures_dir), float(cfg.verdict.agreement_sigma)
     rows = [report.build_row(spec, root, sigma)

@@ -28,7 +28,7 @@ FORBIDDEN = {
     "render": PHYSICS | RUNNERS,
     "io": PHYSICS | {"render"} | RUNNERS,
     "pipeline": PHYSICS | {"render", "publish"},
-    "publish": {"md", "continuum", "interfaces", "studies", "render", "pipeline"},
+    "publish": {"md", "continuum", "interfaces", "studies", "pipeline"},   # its page is drawn by render
 }
 
 
@@ -110,7 +110,7 @@ def _package(tmp_path, files: dict[str, str]):
     ("pipeline/cli.py", "from kinwave.analysis import fields\n", "kinwave.pipeline.cli imports kinwave.analysis"),
     ("pipeline/cli.py", "from kinwave.publish import report\n", "kinwave.pipeline.cli imports kinwave.publish"),
     ("publish/plot_data.py", "import kinwave.md.engine\n", "kinwave.publish.plot_data imports kinwave.md"),
-    ("publish/page.py", "from kinwave.render import md_figures\n", "kinwave.publish.page imports kinwave.render"),
+    ("publish/summary.py", "from kinwave.interfaces import theory\n", "kinwave.publish.summary imports kinwave.interfaces"),
     ("continuum/study.py", "from kinwave.interfaces import theory\n", "kinwave.continuum.study imports kinwave.interfaces"),
 ])
 def test_a_forbidden_import_is_caught(tmp_path, importer, statement, expected):

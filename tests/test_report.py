@@ -29,7 +29,8 @@ from flux_result_doc import flux_density_doc  # noqa: E402
 from stage_config import stage_config  # noqa: E402
 
 from kinwave.io import catalog
-from kinwave.publish import page, report, summary  # noqa: E402
+from kinwave.publish import report, summary  # noqa: E402
+from kinwave.render import report_page as page  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 SIGMA = 2.0

@@ -17,7 +17,7 @@ at the same threshold (|paper| <= sigma x err_paper): it does not even fix the s
 outside the range the row's ``within`` names (e.g. a fit's extremum beyond the sampled
 densities) gets no verdict: it is an extrapolation.
 
-The report as a page is :mod:`kinwave.publish.page`; its numbers for ``dvc metrics``,
+The report as a page is :mod:`kinwave.render.report_page`; its numbers for ``dvc metrics``,
 :mod:`kinwave.publish.metrics`.
 """
 

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from kinwave.analysis.flux_result import FluxDensity
-from kinwave.publish.page import format_pm
+from kinwave.render.report_page import format_pm
 from kinwave.publish.report import VERDICT_KINDS, Row, verdict, verdict_kind
 
 HEADS = ("reproduced", "not reproduced", "new")

@@ -10,8 +10,10 @@ import math
 import os
 import re
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from kinwave.publish.report import Figure, Row
+if TYPE_CHECKING:
+    from kinwave.publish.report import Figure, Row
 
 
 def format_pm(value: float | None, error: float | None) -> str:
