@@ -423,6 +423,7 @@ stages:
       - src/kinwave/analysis
       - src/kinwave/continuum
       - src/kinwave/render
+      - src/kinwave/md      # type-only: analysis.flux is written against analysis.fields.Fields, which reads through md.h5md
       - src/kinwave/io
       - src/kinwave/pipeline
       - paper_figures/flux_density.json
@@ -674,6 +675,7 @@ stages:
       - src/kinwave/__init__.py
       - src/kinwave/numba_cache.py
       - src/kinwave/analysis
+      - src/kinwave/md      # type-only: analysis.flux is written against analysis.fields.Fields, which reads through md.h5md
       - src/kinwave/io
       - src/kinwave/pipeline
       - src/kinwave/publish
@@ -740,6 +742,7 @@ stages:
       - src/kinwave/__init__.py
       - src/kinwave/numba_cache.py
       - src/kinwave/analysis
+      - src/kinwave/md      # type-only: analysis.flux is written against analysis.fields.Fields, which reads through md.h5md
       - src/kinwave/io
       - src/kinwave/pipeline
       - src/kinwave/publish
